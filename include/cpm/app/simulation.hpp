@@ -1,0 +1,59 @@
+/// \file simulation.hpp
+/// \brief The application skeleton: setup (case, options, particles, solver), run (time loop,
+/// probes, monitor, output) and finalize (summary). main() brackets it with PetscInitialize and
+/// PetscFinalize, so every PETSc object dies before PetscFinalize.
+///
+/// Options Database Keys:
+///   -case FILE.yaml           the case (required)
+///   -out DIR                  output directory (overrides output.dir)
+///   -set key.path=value       override any case key; repeatable
+///   -cpm_max_steps N          stop after N steps (testing)
+///   -cpm_monitor <bool>       one-line progress monitor (default true)
+/// Collective on PETSC_COMM_WORLD.
+#pragma once
+#include <cpm/case/case_spec.hpp>
+#include <cpm/io/snapshot_writer.hpp>
+#include <cpm/probes/probe_set.hpp>
+#include <cpm/time/integrator.hpp>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace cpm::app {
+
+class Simulation {
+public:
+  /// \brief Parse the command line and the case, create output and the initial state.
+  /// On invalid input, prints every problem to stderr and sets *input_ok = false (no output written).
+  PetscErrorCode setup(int argc, char **argv, bool *input_ok);
+  PetscErrorCode run();
+  /// \brief Exit status for main: 0 completed, 2 failed numerically.
+  int exit_status() const { return m_status == "completed" ? 0 : 2; }
+
+private:
+  PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
+  PetscErrorCode create_particles();
+  PetscErrorCode sample_and_write(bool force_snapshot);
+  PetscErrorCode monitor(double wall_start);
+  PetscErrorCode write_summary(double wall_s);
+
+  MPI_Comm m_comm = PETSC_COMM_WORLD;
+  PetscMPIInt m_rank = 0, m_size = 1;
+  casefile::CaseSpec m_spec;
+  std::string m_resolved_yaml, m_out;
+  time::Integrator m_integ;
+  time::StepContext m_ctx;
+  probes::ProbeSet m_probes;
+  io::SnapshotWriter m_snapshots;
+  FILE *m_csv = nullptr;
+  PetscInt m_max_steps = -1;
+  PetscBool m_monitor = PETSC_TRUE;
+  Real m_next_snapshot = 0, m_next_sample = 0;
+  long long m_counts[3] = {0, 0, 0}; ///< fluid, wall, dummy at t = 0
+  long long m_particle_steps = 0;
+  long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
+  long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0;
+  std::string m_status = "running", m_failure;
+};
+
+} // namespace cpm::app

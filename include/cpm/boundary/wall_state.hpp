@@ -1,0 +1,47 @@
+/// \file wall_state.hpp
+/// \brief Wet/dry state of walls and dummies, stencil membership, and the hydrostatic dummy pressure.
+///
+/// The rules (method.md sections 5 and 9): a dummy takes the state of its wall particle; dry walls
+/// and their dummies are air, so every stencil leaves them out (keeping them as p = 0 neighbours
+/// in wall rows, as the prototype did, pulled the whole bottom pressure towards zero whenever a
+/// corner particle was flagged dry); fluid that touches a dry wall particle may count
+/// as free surface; a dummy's pressure is p_w + rho g . (r_d - r_w), the Neumann condition
+/// dp/dn = rho g . n in discrete form. Called after the free-surface flags, before the stencils.
+/// Not collective (the caller refreshes ghosts through the halo).
+#pragma once
+#include <cpm/core/types.hpp>
+#include <cpm/neighbors/neighbor_list.hpp>
+#include <cpm/particles/particle_store.hpp>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+namespace cpm::boundary {
+
+class WallState {
+public:
+  /// Local index of each dummy's wall particle (owned or ghost), -1 if not present locally.
+  std::vector<std::ptrdiff_t> wall_of;
+
+  /// \brief Resolve dummy links for all local particles (owned + ghost).
+  void resolve_links(const particles::ParticleStore &ps);
+  /// \brief Dummies take their wall's dry flag (a dummy whose wall is not local is dry).
+  void dummy_flags(particles::ParticleStore &ps) const;
+  /// \brief Owned fluid within `radius` of a dry wall particle becomes free surface. Returns how many.
+  std::size_t dry_wall_contact(particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real radius) const;
+  /// Free-surface fluid gets a first-order gradient stencil (its 2nd-order fit is a one-sided extrapolation).
+  void set_first_order_surface(bool on) { m_first_order_surface = on; }
+  /// \brief Which CSR entries enter the stencils, and which owned particles need one (2: first order).
+  void stencil_mask(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, std::vector<std::uint8_t> &active,
+                    std::vector<std::uint8_t> &want) const;
+  /// \brief A dummy moves with its wall particle: copy the wall's (u, v) to every local dummy.
+  void dummy_velocity(const particles::ParticleStore &ps, std::vector<Real> &u, std::vector<Real> &v) const;
+  /// \brief p of every local dummy from its wall particle (dry: 0 and unused).
+  void dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const;
+
+private:
+  std::unordered_map<GlobalId, std::ptrdiff_t> m_wall_index;
+  bool m_first_order_surface = false;
+};
+
+} // namespace cpm::boundary

@@ -1,0 +1,140 @@
+/// \file case_spec.hpp
+/// \brief The validated, immutable description of one simulation case (plain data, no PETSc objects).
+///
+/// The loader (case_loader.hpp) fills it from YAML with every default applied; everything below
+/// the loader reads only this struct. SI units throughout: m, s, kg, Pa.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace cpm::casefile {
+
+using Point = std::array<double, 2>;
+
+/// A wall polyline. Wall particles lie on it; dummy layers are offset to the side away from the
+/// fluid. `fluid_side` says on which side of the direction of travel the fluid lies.
+struct WallSpec {
+  std::string name;
+  std::vector<Point> points; ///< at least 2, consecutive points distinct
+  enum class Side { left, right } fluid_side = Side::left;
+};
+
+/// A region filled with fluid particles on the lattice at t = 0 (box or polygon).
+struct FluidRegionSpec {
+  enum class Shape { box, polygon } shape = Shape::box;
+  Point lo{0, 0}, hi{0, 0};  ///< box corners (shape == box)
+  std::vector<Point> polygon; ///< closed implicitly (shape == polygon)
+  /// Optional standing-wave perturbation of the top surface: y_top(x) = lo.y.. + amplitude cos(pi mode (x - x0)/L)
+  double wave_amplitude = 0.0; ///< 0: flat top
+  int wave_mode = 1;
+};
+
+struct GeometrySpec {
+  std::vector<WallSpec> walls;
+  std::vector<FluidRegionSpec> fluid;
+  Point domain_lo{0, 0}, domain_hi{0, 0}; ///< particles leaving this box are removed and counted
+  bool domain_given = false;              ///< false: bounding box of walls + fluid, grown by 4 l0
+};
+
+struct FluidSpec {
+  double density = 1000.0;
+  double viscosity = 1.0e-6; ///< kinematic, m^2/s
+  Point gravity{0.0, -9.81};
+};
+
+struct ResolutionSpec {
+  double l0 = 0.01;
+  double jitter = 0.0; ///< initial fluid positions perturbed by up to +-jitter l0 (testing the method's robustness)
+  int seed = 1;        ///< of the jitter; the same seed gives the same particles on any rank count
+};
+
+struct TimeSpec {
+  double end = 1.0;
+  enum class Mode { fixed, adaptive } mode = Mode::adaptive;
+  double dt = 5.0e-4;    ///< fixed mode: the step; adaptive mode: the largest step allowed
+  double cfl = 0.2;      ///< adaptive target Courant number v_max dt / l0
+  double cfl_max = 0.25; ///< bound that fixed dt must respect (method.md section 2)
+  enum class CflBreach { warn, stop } on_cfl_breach = CflBreach::warn;
+};
+
+struct ShiftingSpec {
+  bool enabled = true;
+  double coefficient = 0.05;   ///< A in dr = -A (kernel radius)^2 grad C, per step
+  double max_fraction = 0.05;  ///< |dr| clamp, fraction of l0, per step
+  bool surface_tangential = true;
+};
+
+struct CollisionSpec {
+  bool enabled = true;
+  double distance_ratio = 0.8; ///< pairs closer than this x l0 collide
+  double restitution = 0.2;
+};
+
+struct NumericsSpec {
+  enum class Weight { mps, quartic } weight = Weight::mps;
+  double support_ratio = 3.1;   ///< r_d / l0 for the WLS operators
+  double density_ratio = 2.1;   ///< r_e / l0 for the number-density sum
+  double arc_radius_ratio = 1.0; ///< R / l0 for the arc method
+  double wet_sector_shrink_deg = 15.0;
+  enum class Source { divergence, density, mixed } source = Source::mixed;
+  double density_weight = 0.01; ///< mixed source: weight of the density-error term
+  double artificial_viscosity = 0.0; ///< added to the kinematic viscosity, m^2/s
+  bool dry_wall_surface = true;      ///< fluid touching a dry wall particle counts as free surface
+  int min_neighbors = 6;
+  double rcond_min = 1.0e-6; ///< below: the 2nd-order stencil is rejected (fallback counted)
+  ShiftingSpec shifting;
+  CollisionSpec collision;
+  enum class Penetration { stop, reflect } on_penetration = Penetration::stop;
+  /// PPE row of a wet wall particle: the CPM Laplacian (the paper), or extrapolation from the
+  /// fluid with the hydrostatic Neumann term (Adami et al. 2012 style).
+  enum class WallRow { laplacian, extrapolation } wall_row = WallRow::extrapolation;
+  /// Wall velocity in div v*: no-slip (the wall's own, plus the virtual g dt), or slip (the
+  /// tangential velocity of the adjacent fluid plus the wall's own normal motion and g dt).
+  enum class WallDivergence { noslip, slip } wall_divergence = WallDivergence::noslip;
+  /// Wet test of wall particles: the arc test on the inward half circle (method.md section 9), or
+  /// proximity (at least wall_min_fluid fluid particles within 2R in front of the wall).
+  enum class WallWet { arc, proximity } wall_wet = WallWet::proximity;
+  /// Pressure gradient of free-surface particles: the 2nd-order fit (one-sided extrapolation) or a first-order fit.
+  enum class SurfaceGradient { second, first } surface_gradient = SurfaceGradient::first;
+  /// Kernel of the number-density sum: the MPS weight r_e/r - 1 within r_e (the paper's reading), or
+  /// the Wendland C2 kernel with support r_d (smooth: close pairs do not dominate the sum).
+  enum class DensityKernel { mps, wendland } density_kernel = DensityKernel::wendland;
+  bool clamp_negative_pressure = true; ///< p = max(p, 0) after the solve (tensile-instability guard)
+  int wall_min_fluid = 2;              ///< a wall particle needs this many fluid neighbours within 2 l0 to be wet
+};
+
+struct ProbeSpec {
+  enum class Type { front, column_height, pressure, kinetic_energy, volume } type = Type::volume;
+  std::string name;
+  Point point{0, 0};   ///< pressure: sample point
+  double x = 0.0;      ///< column_height: strip centre
+  double width = 0.0;  ///< column_height: strip width (0: 2 l0)
+  enum class Direction { plus_x, minus_x } direction = Direction::plus_x; ///< front: which way
+  double origin = 0.0; ///< front: reported as position - origin
+};
+
+struct OutputSpec {
+  std::string dir = "out";
+  double snapshot_interval = 0.0;   ///< 0: only the first and last states
+  double timeseries_interval = 0.0; ///< 0: every step
+  int monitor_every = 10;           ///< progress line every N steps (0: never)
+};
+
+struct CaseSpec {
+  std::string source_file;
+  std::string name;
+  std::string description;
+  FluidSpec fluid;
+  GeometrySpec geometry;
+  ResolutionSpec resolution;
+  TimeSpec time;
+  NumericsSpec numerics;
+  std::vector<ProbeSpec> probes;
+  OutputSpec output;
+  /// The `petsc:` block flattened to "-key value" pairs (nesting joined by '_').
+  std::vector<std::pair<std::string, std::string>> petsc_options;
+};
+
+} // namespace cpm::casefile

@@ -1,0 +1,46 @@
+/// \file particle_generation.hpp
+/// \brief Initial particle sets from the case geometry: the fluid lattice, wall particles on each
+/// wall polyline, and two dummy layers offset into the solid.
+///
+/// Wall particles sit on the polyline at spacing close to l0 (each segment divided evenly, every
+/// vertex once). Dummy layer k is the polyline offset by k l0 away from the fluid with mitred
+/// joins, so convex and concave corners are closed without gaps; points closer than 0.5 l0 to an
+/// earlier wall or dummy point are dropped, so corners and meeting walls carry no double
+/// particles. Each dummy is linked to its nearest wall particle (its hydrostatic pressure source).
+/// Fluid fills the lattice (i l0, j l0) inside each region, keeping l0 from the wall particles
+/// (points closer than 0.75 l0 to a wall segment are dropped). Pure, deterministic: every rank
+/// generates the same set. Not collective.
+#pragma once
+#include <cpm/case/case_spec.hpp>
+#include <cpm/core/types.hpp>
+#include <vector>
+
+namespace cpm::geometry {
+
+struct GeneratedParticle {
+  Real x, y, nx, ny; ///< normal: unit, pointing into the fluid (walls and dummies)
+  Kind kind;
+  long link;         ///< dummy: index (in the generated list) of its wall particle; else -1
+};
+
+struct Segment {
+  Real ax, ay, bx, by;
+};
+
+/// All wall segments of the case, for penetration checks and probes.
+std::vector<Segment> wall_segments(const casefile::GeometrySpec &g);
+/// Distance from (x, y) to the segment.
+Real distance_to_segment(const Segment &s, Real x, Real y) noexcept;
+/// True if the path (x0,y0)->(x1,y1) crosses the segment (proper or touching intersection).
+bool crosses(const Segment &s, Real x0, Real y0, Real x1, Real y1) noexcept;
+/// Walls and dummies of every polyline, then the fluid lattice; walls first.
+std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec);
+/// Number-density reference n0: the weight sum of a fully interior particle of the square lattice.
+Real lattice_number_density(Real l0, Real radius);
+/// Wendland C2 kernel W(r) with support 2h (2D normalisation), and its lattice sum (i, j) != 0.
+Real wendland(Real r, Real h) noexcept;
+Real lattice_wendland_density(Real l0, Real h);
+/// True if (x, y) is inside the polygon (even-odd rule).
+bool inside_polygon(const std::vector<casefile::Point> &poly, Real x, Real y) noexcept;
+
+} // namespace cpm::geometry

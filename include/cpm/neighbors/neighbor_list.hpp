@@ -1,0 +1,32 @@
+/// \file neighbor_list.hpp
+/// \brief Cell-list neighbour search over owned + ghost particles, stored as CSR rows for owned ones.
+///
+/// Built once per step after the halo. Row i (owned) lists every j != i (owned or ghost) with
+/// |r_j - r_i| < radius at build time. Operators with a smaller radius filter by distance.
+/// Buffers are kept between builds, so a step allocates only when the particle count grows.
+/// Not collective.
+#pragma once
+#include <cpm/core/types.hpp>
+#include <cstddef>
+#include <vector>
+
+namespace cpm::neighbors {
+
+class NeighborList {
+public:
+  void build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius);
+  std::size_t begin(std::size_t i) const { return m_offset[i]; }
+  std::size_t end(std::size_t i) const { return m_offset[i + 1]; }
+  std::size_t size() const { return m_index.size(); }
+  std::size_t operator[](std::size_t k) const { return m_index[k]; }
+  const std::vector<std::size_t> &offsets() const { return m_offset; }
+  Real radius() const { return m_radius; }
+  /// Owned particles in cell order (x-major), for locality and PPE bandwidth.
+  static void cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm);
+
+private:
+  Real m_radius = 0;
+  std::vector<std::size_t> m_offset, m_index, m_cell_start, m_cell_items;
+};
+
+} // namespace cpm::neighbors

@@ -1,0 +1,71 @@
+/// \file ppe_solver.hpp
+/// \brief The pressure Poisson equation: row numbering, distributed MatMPIAIJ assembly, KSP solve.
+///
+/// Unknowns are owned fluid particles off the free surface and wet wall particles, both with a
+/// 2nd-order stencil; free-surface fluid and dry walls are p = 0 and are eliminated; a dummy j is
+/// eliminated through its wall w: p_j = p_w + rho g.(r_j - r_w) (coefficient on w's column, the
+/// constant on the right-hand side). Row i reads  sum_j (L_ij / rho_i) (p_j - p_i) = s_i,  stored
+/// negated so the diagonal is positive. Rows are numbered in the owned (cell) order, contiguous
+/// per rank. The KSP has the prefix `ppe_` and defaults to GMRES + hypre BoomerAMG; every choice is
+/// a PETSc option. Collective on the communicator.
+///
+/// Options Database Keys: every `-ppe_ksp_*`, `-ppe_pc_*` option; the code defaults are
+/// `-ppe_ksp_type gmres -ppe_pc_type hypre -ppe_pc_hypre_type boomeramg -ppe_ksp_rtol 1e-8`.
+#pragma once
+#include <cpm/boundary/wall_state.hpp>
+#include <cpm/decomp/halo.hpp>
+#include <cpm/wls/wls_stencil.hpp>
+#include <petscksp.h>
+#include <vector>
+
+namespace cpm::ppe {
+
+struct SolveStats {
+  PetscInt iterations = 0;
+  PetscReal residual = 0;
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  PetscInt rows_global = 0;
+};
+
+/// How wet wall particles enter the PPE: with the CPM Laplacian row (extrapolate = false), or with
+/// p_w = sum_f w_f (p_f + rho g.(r_w - r_f)) / sum_f w_f over fluid within `radius` (extrapolate = true).
+struct WallRowMode {
+  bool extrapolate = false;
+  Real radius = 0;
+};
+
+class PpeSolver {
+public:
+  PpeSolver() = default;
+  PpeSolver(const PpeSolver &) = delete;
+  PpeSolver &operator=(const PpeSolver &) = delete;
+  ~PpeSolver();
+
+  /// \brief Create the KSP with defaults, then apply the options database. Collective on comm.
+  PetscErrorCode setup(MPI_Comm comm);
+  /// \brief Number the unknowns (owned), refresh ghost row numbers through the halo. Collective.
+  PetscErrorCode number_rows(particles::ParticleStore &ps, const wls::Stencils &st, decomp::Halo &halo);
+  /// \brief Assemble A and b. `source` and `inv_rho` are per owned particle. Collective.
+  PetscErrorCode assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                          const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
+                          const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode = {});
+  /// \brief Solve with ps.p as the initial guess; owned p updated (unknowns solved, others 0). Collective.
+  PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
+  /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
+  PetscErrorCode apply(const particles::ParticleStore &ps, const std::vector<Real> &field, std::vector<Real> &result);
+  KSP ksp() const { return m_ksp; }
+  Mat matrix() const { return m_A; }
+  PetscInt n_local() const { return m_n_local; }
+
+private:
+  MPI_Comm m_comm = MPI_COMM_NULL;
+  KSP m_ksp = nullptr;
+  Mat m_A = nullptr;
+  Vec m_b = nullptr, m_x = nullptr;
+  PetscInt m_n_local = 0, m_row_begin = 0;
+  std::vector<PetscInt> m_ia, m_ja;
+  std::vector<PetscScalar> m_a, m_rhs;
+  std::vector<std::pair<PetscInt, PetscScalar>> m_rowbuf;
+};
+
+} // namespace cpm::ppe

@@ -1,0 +1,99 @@
+/// \file integrator.hpp
+/// \brief One CPM time step: the only place that orders the other modules (method.md section 2).
+///
+/// Sequence per step: remove escaped particles, migrate -> sort owned by cell -> halo -> move to
+/// the predicted positions r* -> neighbours -> free surface and wet/dry walls -> WLS stencils ->
+/// predictor (with the virtual wall predictor, method.md section 9 fix 1) -> PPE source,
+/// assembly, solve -> dummy pressures -> corrector -> collision -> positions from r^k ->
+/// shifting -> penetration check. choose_dt() gives the next step.
+/// Collective on the communicator.
+#pragma once
+#include <cpm/boundary/wall_state.hpp>
+#include <cpm/case/case_spec.hpp>
+#include <cpm/decomp/halo.hpp>
+#include <cpm/geometry/particle_generation.hpp>
+#include <cpm/neighbors/neighbor_list.hpp>
+#include <cpm/ppe/ppe_solver.hpp>
+#include <cpm/wls/wls_stencil.hpp>
+#include <string>
+#include <vector>
+
+namespace cpm::time {
+
+/// Step state and per-step diagnostics.
+struct StepContext {
+  PetscInt step = 0;
+  Real t = 0, dt = 0;
+  Real v_max = 0;               ///< global max |v| of fluid after the step
+  ppe::SolveStats ppe;
+  PetscInt n_moved = 0;         ///< migrated this step
+  PetscInt removed_total = 0;   ///< removed (left the domain) since the start
+  PetscInt penetrations_total = 0;
+  PetscInt cfl_breaches = 0;
+  PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
+  PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
+  PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
+};
+
+struct NumericsParams {
+  casefile::NumericsSpec spec;
+  Real l0, rho, nu, gx, gy;
+  Real r_d, r_e, halo_width, n0;
+};
+
+class Integrator {
+public:
+  /// \brief Build from the case; particles must already be distributed to their slabs. Collective.
+  PetscErrorCode setup(MPI_Comm comm, const casefile::CaseSpec &spec, decomp::SlabPartition slabs);
+  /// \brief Advance by ctx.dt; fills the diagnostics and the next dt. Collective.
+  PetscErrorCode step(StepContext &ctx);
+  /// \brief Rebuild halo, neighbours, flags and stencils at the current positions (no time
+  /// advance), so probes and output see consistent pressure flags. Collective.
+  PetscErrorCode refresh_geometry();
+  /// \brief The next dt from ctx.v_max and the case's time control. Collective (same result everywhere).
+  PetscErrorCode choose_dt(StepContext &ctx) const;
+
+  particles::ParticleStore particles;
+  const NumericsParams &params() const { return m_prm; }
+  const decomp::SlabPartition &slabs() const { return m_slabs; }
+  const neighbors::NeighborList &neighbor_list() const { return m_nl; }
+  const wls::Stencils &stencils() const { return m_st; }
+  const std::vector<std::uint8_t> &active() const { return m_active; }
+  const boundary::WallState &walls() const { return m_walls; }
+  ppe::PpeSolver &ppe_solver() { return m_ppe; }
+  decomp::Halo &halo() { return m_halo; }
+  MPI_Comm comm() const { return m_comm; }
+
+private:
+  PetscErrorCode decompose(StepContext *ctx);
+  PetscErrorCode build_geometry(StepContext *ctx);
+  PetscErrorCode remove_escaped(StepContext &ctx);
+  void predictor(Real dt);
+  void wall_velocity(Real dt);
+  ppe::WallRowMode wall_row_mode() const;
+  void pressure_source(Real dt);
+  void corrector(Real dt);
+  void collide();
+  PetscErrorCode shift();
+  PetscErrorCode check_motion(StepContext &ctx);
+  PetscErrorCode check_finite(const StepContext &ctx, const char *what);
+
+  MPI_Comm m_comm = MPI_COMM_NULL;
+  casefile::CaseSpec m_spec;
+  NumericsParams m_prm{};
+  decomp::SlabPartition m_slabs;
+  decomp::Halo m_halo;
+  neighbors::NeighborList m_nl;
+  wls::Stencils m_st;
+  boundary::WallState m_walls;
+  ppe::PpeSolver m_ppe;
+  std::vector<geometry::Segment> m_segments;
+  Real m_dom_lo[2] = {0, 0}, m_dom_hi[2] = {0, 0};
+  bool m_wendland = false;
+  // per-step scratch, kept to avoid allocation
+  std::vector<std::uint8_t> m_active, m_want, m_keep;
+  std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
+  std::vector<std::size_t> m_perm;
+};
+
+} // namespace cpm::time

@@ -1,0 +1,105 @@
+"""Physics oracles for the validation cases (validation.md): hydrostatic pressure, Martin & Moyce
+dam break, first-mode sloshing period. Each returns plain numbers that tests and docs quote."""
+from __future__ import annotations
+
+from typing import Dict, Sequence
+
+import numpy as np
+
+from .run import Run, Snapshot
+
+# Martin & Moyce (1952), Table 2 (a = 2.25 in), as transcribed in validation.md
+MM_FRONT_T = np.array([0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 2.98, 3.11, 3.33])
+MM_FRONT_Z = np.array([1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67, 3.89, 4.11])
+MM_COLUMN_TAU = np.array([0.56, 0.77, 0.93, 1.08, 1.28, 1.46, 1.66, 1.84, 2.00, 2.21, 2.45, 2.70, 3.06])
+MM_COLUMN_H = np.array([0.94, 0.89, 0.83, 0.78, 0.72, 0.67, 0.61, 0.56, 0.50, 0.44, 0.39, 0.33, 0.28])
+
+
+def hydrostatic_error(snap: Snapshot, rho: float = 1000.0, g: float = 9.81) -> Dict[str, float]:
+    """Relative L2 error of p against rho g (h - y), h the mean height of the free-surface fluid.
+
+    Interior fluid particles (not free surface) and, separately, interior fluid plus wet wall particles."""
+    fluid = snap.kind == 0
+    surface = fluid & (snap.free_surface == 1)
+    h = float(np.mean(snap.position[surface, 1]))
+    ref = rho * g * (h - snap.position[:, 1])
+    inner = fluid & (snap.free_surface == 0)
+    wet_wall = (snap.kind == 1) & (snap.free_surface == 0)
+
+    def rel(mask):
+        return float(np.sqrt(np.sum((snap.pressure[mask] - ref[mask]) ** 2) / np.sum(ref[mask] ** 2)))
+
+    speed = np.hypot(snap.velocity[fluid, 0], snap.velocity[fluid, 1])
+    return {
+        "surface_level": h,
+        "error_interior": rel(inner),
+        "error_with_walls": rel(inner | wet_wall),
+        "max_speed": float(speed.max()),
+        "interior_flagged_surface": int(np.sum(surface & (snap.position[:, 1] < h - 1.5 * _spacing(snap)))),
+    }
+
+
+def _spacing(snap: Snapshot) -> float:
+    w = snap.position[snap.kind == 1]
+    d = np.hypot(*(w[1:] - w[:-1]).T)
+    return float(np.median(d))
+
+
+def dam_break_front(run: Run, a: float, g: float = 9.81, probe: str = "front.x",
+                    at: Sequence[float] = (1.0, 1.5, 2.0, 2.5)) -> Dict[str, float]:
+    """Relative lead of the surge front over Martin & Moyce, (Z - Z_MM) / Z_MM, at the given T."""
+    t = run.series["t"]
+    T = t * np.sqrt(2 * g / a)
+    Z = run.series[probe] / a
+    out = {}
+    for Tq in at:
+        if Tq > T.max():
+            continue
+        out["lead_T%.1f" % Tq] = float((np.interp(Tq, T, Z) - np.interp(Tq, MM_FRONT_T, MM_FRONT_Z)) / np.interp(Tq, MM_FRONT_T, MM_FRONT_Z))
+    return out
+
+
+def front_at(run: Run, a: float, T_values: Sequence[float], g: float = 9.81, probe: str = "front.x") -> np.ndarray:
+    """Z = x_front / a interpolated at the given T = t sqrt(2 g / a)."""
+    t = run.series["t"]
+    return np.interp(np.asarray(T_values), t * np.sqrt(2 * g / a), run.series[probe] / a)
+
+
+def column_height(run: Run, a: float, g: float = 9.81, probe: str = "column.h",
+                  at: Sequence[float] = (1.0, 1.5, 2.0)) -> Dict[str, float]:
+    """Relative error of the residual column height H = h / 2a against MM at tau = t sqrt(g / a)."""
+    tau = run.series["t"] * np.sqrt(g / a)
+    H = run.series[probe] / (2 * a)
+    return {"column_err_tau%.1f" % q: float((np.interp(q, tau, H) - np.interp(q, MM_COLUMN_TAU, MM_COLUMN_H)) / np.interp(q, MM_COLUMN_TAU, MM_COLUMN_H))
+            for q in at if q <= tau.max()}
+
+
+def sloshing_theory(length: float, depth: float, g: float = 9.81) -> float:
+    """First-mode period of a standing wave: omega^2 = g k tanh(k h), k = pi / L."""
+    k = np.pi / length
+    return float(2 * np.pi / np.sqrt(g * k * np.tanh(k * depth)))
+
+
+def sloshing_period(run: Run, probe: str, mean_level: float) -> Dict[str, float]:
+    """Period from the up- and down-crossings of (eta - mean) at a wall gauge, and the amplitude
+    decay per period from successive crest heights."""
+    t = run.series["t"]
+    eta = run.series[probe] - mean_level
+    s = np.sign(eta)
+    idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
+    crossings = t[idx] - eta[idx] * (t[idx + 1] - t[idx]) / (eta[idx + 1] - eta[idx])
+    if len(crossings) < 3:
+        return {"period": float("nan"), "crossings": float(len(crossings))}
+    half = np.diff(crossings)
+    period = 2 * float(np.median(half))
+    crests = []
+    for k in range(len(idx) - 1):
+        seg = slice(idx[k] + 1, idx[k + 1] + 1)
+        crests.append(float(np.max(np.abs(eta[seg]))))
+    decay = float("nan")
+    if len(crests) >= 3:
+        c = np.array(crests)
+        # crests alternate sign every half period: compare every other one
+        ratio = c[2:] / c[:-2]
+        decay = float(1 - np.median(ratio))
+    return {"period": period, "crossings": float(len(crossings)), "decay_per_period": decay, "first_crest": crests[0] if crests else float("nan")}

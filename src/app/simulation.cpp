@@ -1,0 +1,312 @@
+/// \file simulation.cpp
+/// \brief Case reading and broadcast, particle creation and distribution, the time loop, outputs.
+#include <cpm/app/simulation.hpp>
+#include <cpm/case/case_loader.hpp>
+#include <cpm/core/events.hpp>
+#include <cpm/core/version.hpp>
+#include <cpm/geometry/particle_generation.hpp>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/resource.h>
+
+namespace cpm::app {
+
+namespace {
+std::string json_escape(const std::string &s)
+{
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if ((unsigned char)c < 0x20) o += ' ';
+    else o += c;
+  }
+  return o;
+}
+std::string num(double v)
+{
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+} // namespace
+
+PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
+{
+  char case_path[PETSC_MAX_PATH_LEN] = "", out_dir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool has_case = PETSC_FALSE, has_out = PETSC_FALSE;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(m_comm, nullptr, "cpm-petsc application options", "CPM");
+  PetscCall(PetscOptionsString("-case", "case file (YAML)", "Simulation::setup", case_path, case_path, sizeof case_path, &has_case));
+  PetscCall(PetscOptionsString("-out", "output directory (overrides output.dir)", "Simulation::setup", out_dir, out_dir, sizeof out_dir, &has_out));
+  char last_set[PETSC_MAX_PATH_LEN] = "";
+  PetscCall(PetscOptionsString("-set", "override a case key: -set key.path=value (repeatable)", "Simulation::setup", last_set, last_set, sizeof last_set, nullptr));
+  PetscCall(PetscOptionsInt("-cpm_max_steps", "stop after this many steps", "Simulation::run", m_max_steps, &m_max_steps, nullptr));
+  PetscCall(PetscOptionsBool("-cpm_monitor", "one-line progress monitor", "Simulation::run", m_monitor, &m_monitor, nullptr));
+  PetscOptionsEnd();
+  *input_ok = false;
+  if (!has_case) {
+    PetscBool help;
+    PetscCall(PetscOptionsHasHelp(nullptr, &help));
+    if (!help) PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: no case given; usage: mpirun -n N cpm_petsc -case FILE.yaml [-out DIR] [-set key.path=value ...] [PETSc options]\n"));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  // -set may be repeated; the options database keeps only the last one, so read argv directly
+  std::vector<std::string> overrides;
+  for (int a = 1; a + 1 < argc; ++a)
+    if (std::string(argv[a]) == "-set") overrides.emplace_back(argv[++a]);
+
+  // rank 0 reads the file; every rank parses the same text
+  std::string text, error;
+  int ok = 1;
+  if (m_rank == 0) ok = casefile::read_case_file(case_path, &text, &error) ? 1 : 0;
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, m_comm));
+  if (!ok) {
+    PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s\n", error.c_str()));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  long long len = (long long)text.size();
+  PetscCallMPI(MPI_Bcast(&len, 1, MPI_LONG_LONG, 0, m_comm));
+  text.resize((std::size_t)len);
+  PetscCallMPI(MPI_Bcast(text.data(), (int)len, MPI_CHAR, 0, m_comm));
+  auto result = casefile::load_case_text(text, case_path, overrides);
+  if (!result.ok) {
+    for (const auto &e : result.errors) PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s\n", e.c_str()));
+    PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: %d error(s) in the case; nothing was run\n", (int)result.errors.size()));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  m_spec = result.spec;
+  if (has_out) m_spec.output.dir = out_dir;
+  m_resolved_yaml = casefile::to_yaml(m_spec);
+  m_out = m_spec.output.dir;
+  // the case's petsc: block sits below the command line and PETSC_OPTIONS: set only what is unset
+  for (const auto &[key, value] : m_spec.petsc_options) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, key.c_str(), &set));
+    if (!set) PetscCall(PetscOptionsSetValue(nullptr, key.c_str(), value.empty() ? nullptr : value.c_str()));
+  }
+  *input_ok = true;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::create_particles()
+{
+  PetscFunctionBeginUser;
+  const auto gen = geometry::generate(m_spec);
+  std::vector<Real> xs(gen.size()), ws(gen.size());
+  for (std::size_t k = 0; k < gen.size(); ++k) {
+    xs[k] = gen[k].x;
+    // cost weights: fluid rows carry the most work, dummies have no row
+    ws[k] = gen[k].kind == Kind::fluid ? 1.0 : gen[k].kind == Kind::wall ? 0.6 : 0.2;
+    ++m_counts[(int)gen[k].kind];
+  }
+  decomp::SlabPartition slabs;
+  slabs.set_balanced(m_size, xs, ws);
+  auto &ps = m_integ.particles;
+  for (std::size_t k = 0; k < gen.size(); ++k) {
+    if (slabs.owner(gen[k].x) != m_rank) continue;
+    const auto &g = gen[k];
+    ps.push_back(particles::ParticleRecord{g.x, g.y, 0, 0, 0, g.nx, g.ny, (GlobalId)k, (GlobalId)g.link, 0, (std::int8_t)g.kind});
+  }
+  PetscCheck(m_counts[0] > 0, m_comm, PETSC_ERR_USER_INPUT, "%s: geometry.fluid: the fluid regions contain no particles at l0 = %g (check the regions against the walls)",
+             m_spec.source_file.c_str(), (double)m_spec.resolution.l0);
+  PetscCall(m_integ.setup(m_comm, m_spec, slabs));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
+{
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(m_comm, &m_rank));
+  PetscCallMPI(MPI_Comm_size(m_comm, &m_size));
+  PetscCall(events::register_all());
+  PetscCall(read_case(argc, argv, input_ok));
+  if (!*input_ok) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscLogStagePush(events::stage_setup));
+  if (m_rank == 0) {
+    std::error_code ec;
+    std::filesystem::create_directories(m_out + "/snapshots", ec);
+    std::ofstream(m_out + "/resolved_case.yaml") << m_resolved_yaml;
+  }
+  PetscCallMPI(MPI_Barrier(m_comm));
+  PetscCall(create_particles());
+  m_probes.setup(m_spec);
+  m_snapshots.setup(m_out);
+  m_ctx.dt = m_spec.time.dt;
+  PetscCall(m_integ.refresh_geometry());
+  PetscCall(PetscLogStagePop());
+  if (m_rank == 0) {
+    m_csv = std::fopen((m_out + "/timeseries.csv").c_str(), "w");
+    PetscCheck(m_csv, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s/timeseries.csv", m_out.c_str());
+    std::fprintf(m_csv, "t,step,dt,ppe_iterations");
+    for (const auto &n : m_probes.names()) std::fprintf(m_csv, ",%s", n.c_str());
+    std::fprintf(m_csv, "\n");
+  }
+  PetscCall(PetscPrintf(m_comm, "cpm-petsc %s (%s): case %s on %d rank(s): %lld fluid, %lld wall, %lld dummy particles, l0 = %g, output in %s\n", version_string,
+                        git_sha, m_spec.name.c_str(), m_size, m_counts[0], m_counts[1], m_counts[2], (double)m_spec.resolution.l0, m_out.c_str()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
+{
+  PetscFunctionBeginUser;
+  const Real eps = 1e-9 * m_spec.time.dt;
+  if (force_snapshot || m_ctx.t + eps >= m_next_sample) {
+    PetscCall(m_probes.sample(m_integ, m_ctx.t));
+    if (m_csv) {
+      std::fprintf(m_csv, "%.9g,%lld,%.6g,%lld", (double)m_ctx.t, (long long)m_ctx.step, (double)m_ctx.dt, (long long)m_ctx.ppe.iterations);
+      for (Real v : m_probes.values()) std::fprintf(m_csv, ",%.9g", (double)v);
+      std::fprintf(m_csv, "\n");
+      std::fflush(m_csv);
+    }
+    while (m_next_sample <= m_ctx.t + eps) m_next_sample += m_spec.output.timeseries_interval > 0 ? m_spec.output.timeseries_interval : 1e-300;
+  }
+  const bool periodic = m_spec.output.snapshot_interval > 0 && m_ctx.t + eps >= m_next_snapshot;
+  if (force_snapshot || periodic) {
+    PetscCall(PetscLogStagePush(events::stage_output));
+    PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
+    PetscCall(PetscLogStagePop());
+    if (m_spec.output.snapshot_interval > 0)
+      while (m_next_snapshot <= m_ctx.t + eps) m_next_snapshot += m_spec.output.snapshot_interval;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::monitor(double wall_start)
+{
+  PetscFunctionBeginUser;
+  const int every = m_spec.output.monitor_every;
+  if (!m_monitor || every <= 0 || m_ctx.step % every) PetscFunctionReturn(PETSC_SUCCESS);
+  const double elapsed = MPI_Wtime() - wall_start, frac = m_ctx.t / m_spec.time.end;
+  const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+  PetscCall(PetscPrintf(m_comm, "step %6" PetscInt_FMT "  t %.4f  dt %.2e  ppe %3" PetscInt_FMT " its  |v|max %.3f  fallbacks %" PetscInt_FMT "  ETA %02d:%02d:%02d\n", m_ctx.step,
+                        (double)m_ctx.t, (double)m_ctx.dt, m_ctx.ppe.iterations, (double)m_ctx.v_max, m_ctx.surface_fallbacks, (int)(eta / 3600),
+                        (int)(eta / 60) % 60, (int)eta % 60));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::run()
+{
+  PetscFunctionBeginUser;
+  const double wall_start = MPI_Wtime();
+  PetscCall(PetscLogStagePush(events::stage_timeloop));
+  PetscCall(sample_and_write(true));
+  PetscErrorCode ierr = PETSC_SUCCESS;
+  while (m_ctx.t < m_spec.time.end * (1 - 1e-12) && (m_max_steps < 0 || m_ctx.step < m_max_steps)) {
+    PetscCall(m_integ.choose_dt(m_ctx));
+    if (m_ctx.dt <= 1e-9 * m_spec.time.dt) break;
+    long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
+    ierr = m_integ.step(m_ctx);
+    if (ierr) break;
+    PetscCallMPI(MPI_Allreduce(&n_local, &n_global, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
+    m_particle_steps += n_global;
+    m_ppe_its_total += m_ctx.ppe.iterations;
+    m_ppe_its_max = std::max<long long>(m_ppe_its_max, m_ctx.ppe.iterations);
+    m_ppe_rows_total += m_ctx.ppe.rows_global;
+    m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
+    m_dry_contact += m_ctx.dry_contact;
+    PetscCall(sample_and_write(false));
+    PetscCall(monitor(wall_start));
+  }
+  PetscCall(PetscLogStagePop());
+  const double wall = MPI_Wtime() - wall_start;
+  if (ierr) {
+    const char *text = nullptr;
+    char *specific = nullptr;
+    PetscErrorMessage(ierr, &text, &specific);
+    m_status = "failed";
+    m_failure = specific ? specific : (text ? text : "unknown error");
+    PetscCall(PetscPrintf(m_comm, "cpm_petsc: run FAILED at step %" PetscInt_FMT ", t = %g: %s\n", m_ctx.step, (double)m_ctx.t, m_failure.c_str()));
+  } else {
+    m_status = "completed";
+  }
+  // the final (or crash) state is always kept
+  PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
+  if (m_csv) std::fclose(m_csv), m_csv = nullptr;
+  PetscCall(write_summary(wall));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::write_summary(double wall_s)
+{
+  PetscFunctionBeginUser;
+  struct Phase {
+    const char *name;
+    PetscLogEvent ev;
+  };
+  PetscLogEvent ksp_solve, pc_setup;
+  PetscCall(PetscLogEventGetId("KSPSolve", &ksp_solve));
+  PetscCall(PetscLogEventGetId("PCSetUp", &pc_setup));
+  const Phase phases[] = {{"migrate", events::migrate},      {"halo_build", events::halo_build},  {"halo_update", events::halo_update},
+                          {"neighbors", events::neigh_build}, {"free_surface", events::free_surface}, {"stencils", events::wls_build},
+                          {"predictor", events::predictor},   {"ppe_assembly", events::ppe_assemble}, {"ppe_pc_setup", pc_setup},
+                          {"ppe_ksp_solve", ksp_solve},       {"corrector", events::corrector},     {"regularisation", events::regularise},
+                          {"probes", events::probes},         {"output", events::write}};
+  std::ostringstream ph;
+  double ppe_solve_time = 0;
+  bool first = true;
+  for (const auto &p : phases) {
+    double t_sum = 0;
+    for (PetscLogStage s : {events::stage_setup, events::stage_timeloop, events::stage_output}) {
+      PetscEventPerfInfo info;
+      PetscCall(PetscLogEventGetPerfInfo(s, p.ev, &info));
+      t_sum += info.time;
+    }
+    double t_max = 0;
+    PetscCallMPI(MPI_Allreduce(&t_sum, &t_max, 1, MPI_DOUBLE, MPI_MAX, m_comm));
+    if (p.ev == events::ppe_solve || p.ev == ksp_solve) ppe_solve_time = std::max(ppe_solve_time, t_max);
+    ph << (first ? "" : ", ") << "\"" << p.name << "\": " << num(t_max);
+    first = false;
+  }
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  double rss = (double)ru.ru_maxrss * 1024.0, rss_sum = 0;
+  PetscCallMPI(MPI_Allreduce(&rss, &rss_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm));
+  long long n_now[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < m_integ.particles.n_owned; ++i) ++n_now[(int)m_integ.particles.kind[i]];
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, n_now, 3, MPI_LONG_LONG, MPI_SUM, m_comm));
+  if (m_rank != 0) PetscFunctionReturn(PETSC_SUCCESS);
+  const long long steps = m_ctx.step;
+  std::ostringstream js;
+  js << "{\n  \"case\": \"" << json_escape(m_spec.name) << "\",\n  \"case_file\": \"" << json_escape(m_spec.source_file) << "\",\n";
+  js << "  \"version\": \"" << version_string << "\",\n  \"git_sha\": \"" << git_sha << "\",\n  \"ranks\": " << m_size << ",\n";
+  js << "  \"particles\": {\"fluid\": " << m_counts[0] << ", \"wall\": " << m_counts[1] << ", \"dummy\": " << m_counts[2] << ", \"fluid_final\": " << n_now[0] << "},\n";
+  js << "  \"l0\": " << num(m_spec.resolution.l0) << ",\n  \"steps\": " << steps << ",\n  \"t_end\": " << num(m_ctx.t) << ",\n";
+  js << "  \"wall_time_s\": " << num(wall_s) << ",\n";
+  js << "  \"particle_steps_per_s\": " << num(wall_s > 0 ? m_particle_steps / wall_s : 0) << ",\n";
+  js << "  \"particle_steps_per_s_per_core\": " << num(wall_s > 0 ? m_particle_steps / wall_s / m_size : 0) << ",\n";
+  js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
+  js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
+     << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0) << "},\n";
+  js << "  \"phases_s\": {" << ph.str() << "},\n";
+  js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
+  js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
+  js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
+     << ", \"dry_wall_contact\": " << m_dry_contact << "},\n";
+  js << "  \"status\": \"" << m_status << "\",\n";
+  if (!m_failure.empty()) js << "  \"failure\": \"" << json_escape(m_failure) << "\",\n";
+  js << "  \"results\": {";
+  const auto &names = m_probes.names();
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    js << (q ? ",\n    " : "\n    ") << "\"" << names[q] << "_max\": " << num(m_probes.maxima()[q]) << ", \"" << names[q] << "_min\": " << num(m_probes.minima()[q])
+       << ", \"" << names[q] << "_final\": " << num(m_probes.values()[q]);
+  }
+  js << "\n  }\n}\n";
+  const std::string path = m_out + "/summary.json", tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << js.str();
+    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", tmp.c_str());
+  }
+  std::filesystem::rename(tmp, path);
+  std::printf("results: steps %lld, t_end %.4g s, wall %.2f s, %.3g particle-steps/s per core, PPE mean %.1f its, status %s\n", steps, (double)m_ctx.t, wall_s,
+              wall_s > 0 ? m_particle_steps / wall_s / m_size : 0.0, steps ? (double)m_ppe_its_total / steps : 0.0, m_status.c_str());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace cpm::app

@@ -1,0 +1,75 @@
+/// \file neighbor_list.cpp
+/// \brief Counting-sort cell list (cell = search radius) and CSR neighbour rows.
+#include <cpm/neighbors/neighbor_list.hpp>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace cpm::neighbors {
+
+namespace {
+struct Grid {
+  Real x0, y0, inv;
+  long nx, ny;
+  long cx(Real x) const { return std::clamp((long)std::floor((x - x0) * inv), 0L, nx - 1); }
+  long cy(Real y) const { return std::clamp((long)std::floor((y - y0) * inv), 0L, ny - 1); }
+};
+
+Grid make_grid(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell)
+{
+  Real xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  if (n) {
+    auto [a, b] = std::minmax_element(x.begin(), x.begin() + n);
+    auto [c, d] = std::minmax_element(y.begin(), y.begin() + n);
+    xmin = *a, xmax = *b, ymin = *c, ymax = *d;
+  }
+  Grid g{xmin, ymin, 1.0 / cell, 1, 1};
+  g.nx = std::max(1L, (long)std::floor((xmax - xmin) / cell) + 1);
+  g.ny = std::max(1L, (long)std::floor((ymax - ymin) / cell) + 1);
+  return g;
+}
+} // namespace
+
+void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm)
+{
+  Grid g = make_grid(x, y, n, cell);
+  std::vector<long> key(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = g.cx(x[i]) * g.ny + g.cy(y[i]);
+  perm.resize(n);
+  std::iota(perm.begin(), perm.end(), 0);
+  std::stable_sort(perm.begin(), perm.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+}
+
+void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius)
+{
+  m_radius = radius;
+  Grid g = make_grid(x, y, n_total, radius);
+  const std::size_t ncell = (std::size_t)(g.nx * g.ny);
+  m_cell_start.assign(ncell + 1, 0);
+  m_cell_items.resize(n_total);
+  for (std::size_t j = 0; j < n_total; ++j) ++m_cell_start[g.cx(x[j]) * g.ny + g.cy(y[j]) + 1];
+  for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+  {
+    std::vector<std::size_t> &fill = m_offset; // reuse as a cursor before the CSR pass
+    fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
+    for (std::size_t j = 0; j < n_total; ++j) m_cell_items[fill[g.cx(x[j]) * g.ny + g.cy(y[j])]++] = j;
+  }
+  const Real r2 = radius * radius;
+  m_offset.assign(n_owned + 1, 0);
+  m_index.clear();
+  for (std::size_t i = 0; i < n_owned; ++i) {
+    const long cx = g.cx(x[i]), cy = g.cy(y[i]);
+    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax)
+      for (long ay = std::max(0L, cy - 1); ay <= std::min(g.ny - 1, cy + 1); ++ay) {
+        const std::size_t c = (std::size_t)(ax * g.ny + ay);
+        for (std::size_t k = m_cell_start[c]; k < m_cell_start[c + 1]; ++k) {
+          const std::size_t j = m_cell_items[k];
+          const Real dx = x[j] - x[i], dy = y[j] - y[i];
+          if (j != i && dx * dx + dy * dy < r2) m_index.push_back(j);
+        }
+      }
+    m_offset[i + 1] = m_index.size();
+  }
+}
+
+} // namespace cpm::neighbors

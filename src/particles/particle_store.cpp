@@ -1,0 +1,60 @@
+/// \file particle_store.cpp
+/// \brief SoA storage operations: resize, pack/unpack of persistent records, permutation, compaction.
+#include <cpm/particles/particle_store.hpp>
+
+namespace cpm::particles {
+
+void ParticleStore::resize(std::size_t n)
+{
+  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny}) f->resize(n);
+  gid.resize(n);
+  link.resize(n);
+  body.resize(n);
+  kind.resize(n);
+  free_surface.resize(n);
+  row.resize(n);
+}
+
+ParticleRecord ParticleStore::record(std::size_t i) const
+{
+  return ParticleRecord{x[i], y[i], u[i], v[i], p[i], nx[i], ny[i], gid[i], link[i], body[i], kind[i]};
+}
+
+void ParticleStore::set_record(std::size_t i, const ParticleRecord &r)
+{
+  x[i] = r.x, y[i] = r.y, u[i] = r.u, v[i] = r.v, p[i] = r.p, nx[i] = r.nx, ny[i] = r.ny;
+  gid[i] = r.gid, link[i] = r.link, body[i] = r.body, kind[i] = r.kind;
+  free_surface[i] = 0;
+  row[i] = -1;
+}
+
+void ParticleStore::push_back(const ParticleRecord &r)
+{
+  resize(n_owned + 1);
+  set_record(n_owned, r);
+  ++n_owned;
+}
+
+void ParticleStore::permute_owned(const std::vector<std::size_t> &perm)
+{
+  m_scratch.resize(n_owned);
+  for (std::size_t k = 0; k < n_owned; ++k) m_scratch[k] = record(perm[k]);
+  n_ghost = 0;
+  resize(n_owned);
+  for (std::size_t k = 0; k < n_owned; ++k) set_record(k, m_scratch[k]);
+}
+
+void ParticleStore::compact_owned(const std::vector<std::uint8_t> &keep)
+{
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n_owned; ++i)
+    if (keep[i]) {
+      if (k != i) set_record(k, record(i));
+      ++k;
+    }
+  n_owned = k;
+  n_ghost = 0;
+  resize(n_owned);
+}
+
+} // namespace cpm::particles

@@ -1,0 +1,178 @@
+/// \file ppe_solver.cpp
+/// \brief PPE numbering, CSR assembly into MatMPIAIJ with exact preallocation, and the KSP solve.
+#include <cpm/core/events.hpp>
+#include <cpm/ppe/ppe_solver.hpp>
+#include <algorithm>
+#include <cmath>
+
+namespace cpm::ppe {
+
+PpeSolver::~PpeSolver()
+{
+  // Destruction is collective: every rank owns one solver and destroys it in the same scope.
+  if (m_A) (void)MatDestroy(&m_A);
+  if (m_b) (void)VecDestroy(&m_b);
+  if (m_x) (void)VecDestroy(&m_x);
+  if (m_ksp) (void)KSPDestroy(&m_ksp);
+}
+
+PetscErrorCode PpeSolver::setup(MPI_Comm comm)
+{
+  PC pc;
+  PetscFunctionBeginUser;
+  m_comm = comm;
+  PetscCall(KSPCreate(comm, &m_ksp));
+  PetscCall(KSPSetOptionsPrefix(m_ksp, "ppe_"));
+  PetscCall(KSPSetType(m_ksp, KSPGMRES));
+  PetscCall(KSPSetTolerances(m_ksp, 1e-8, 1e-50, PETSC_DEFAULT, 500));
+  PetscCall(KSPSetInitialGuessNonzero(m_ksp, PETSC_TRUE));
+  PetscCall(KSPGetPC(m_ksp, &pc));
+  PetscCall(PCSetType(pc, PCHYPRE));
+  PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  PetscCall(KSPSetFromOptions(m_ksp));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::number_rows(particles::ParticleStore &ps, const wls::Stencils &st, decomp::Halo &halo)
+{
+  PetscFunctionBeginUser;
+  PetscInt n = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const auto k = (Kind)ps.kind[i];
+    const bool unknown = k != Kind::dummy && !ps.free_surface[i] && st.order[i] == wls::order_second;
+    ps.row[i] = unknown ? n++ : -1;
+  }
+  m_n_local = n;
+  PetscCallMPI(MPI_Scan(&n, &m_row_begin, 1, MPIU_INT, MPI_SUM, m_comm));
+  m_row_begin -= n;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) ps.row[i] += m_row_begin;
+  PetscCall(halo.update(ps.row));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                   const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
+                                   const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
+  m_ia.assign(1, 0);
+  m_ja.clear(), m_a.clear();
+  m_rhs.assign(m_n_local, 0.0);
+  PetscInt r = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0) continue;
+    m_rowbuf.clear();
+    Real diag = 0, rhs = -source[i];
+    if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
+      // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
+      Real wsum = 0, scale = 0;
+      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) scale = std::max(scale, std::fabs(st.lap[k] * inv_rho[i]));
+      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+        const std::size_t j = nl[k];
+        if ((Kind)ps.kind[j] != Kind::fluid) continue;
+        const Real w = wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius);
+        wsum += w;
+      }
+      scale = scale > 0 ? 4 * scale : 1.0;
+      rhs = 0;
+      for (std::size_t k = nl.begin(i); k < nl.end(i) && wsum > 0; ++k) {
+        const std::size_t j = nl[k];
+        if ((Kind)ps.kind[j] != Kind::fluid) continue;
+        const Real w = scale * wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
+        rhs += w * rho0 * (gx * (ps.x[i] - ps.x[j]) + gy * (ps.y[i] - ps.y[j]));
+        if (ps.row[j] >= 0) m_rowbuf.emplace_back(ps.row[j], -w);
+      }
+      diag = scale;
+    } else
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      if (!active[k] || st.lap[k] == 0) continue;
+      const std::size_t j = nl[k];
+      const Real L = st.lap[k] * inv_rho[i];
+      diag += L;
+      if ((Kind)ps.kind[j] == Kind::dummy) {
+        const std::ptrdiff_t w = walls.wall_of[j];
+        rhs += L * rho0 * (gx * (ps.x[j] - ps.x[w]) + gy * (ps.y[j] - ps.y[w]));
+        if (ps.row[w] >= 0) m_rowbuf.emplace_back(ps.row[w], -L);
+      } else if (ps.row[j] >= 0) {
+        m_rowbuf.emplace_back(ps.row[j], -L);
+      }
+    }
+    m_rowbuf.emplace_back(ps.row[i], diag);
+    std::sort(m_rowbuf.begin(), m_rowbuf.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
+    for (std::size_t q = 0; q < m_rowbuf.size(); ++q) {
+      if (q > 0 && m_rowbuf[q].first == m_ja.back()) m_a.back() += m_rowbuf[q].second;
+      else m_ja.push_back(m_rowbuf[q].first), m_a.push_back(m_rowbuf[q].second);
+    }
+    m_ia.push_back((PetscInt)m_ja.size());
+    m_rhs[r++] = rhs;
+  }
+  if (m_A) {
+    PetscInt old_local;
+    PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
+    PetscInt changed = old_local != m_n_local, any = 0;
+    PetscCallMPI(MPI_Allreduce(&changed, &any, 1, MPIU_INT, MPI_MAX, m_comm));
+    // the number of unknowns changes as the free surface moves; the KSP must forget old sizes
+    if (any) PetscCall(KSPReset(m_ksp));
+    PetscCall(MatDestroy(&m_A));
+  }
+  PetscCall(MatCreateMPIAIJWithArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_ia.data(), m_ja.data(), m_a.data(), &m_A));
+  PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
+  if (m_b) PetscCall(VecDestroy(&m_b));
+  if (m_x) PetscCall(VecDestroy(&m_x));
+  PetscCall(MatCreateVecs(m_A, &m_x, &m_b));
+  PetscScalar *b;
+  PetscCall(VecGetArray(m_b, &b));
+  std::copy(m_rhs.begin(), m_rhs.end(), b);
+  PetscCall(VecRestoreArray(m_b, &b));
+  PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
+{
+  PetscScalar *xa;
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::ppe_solve, 0, 0, 0, 0));
+  PetscCall(VecGetArray(m_x, &xa));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) xa[ps.row[i] - m_row_begin] = ps.p[i];
+  PetscCall(VecRestoreArray(m_x, &xa));
+  PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
+  PetscCall(KSPSolve(m_ksp, m_b, m_x));
+  PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+  PetscCall(KSPGetIterationNumber(m_ksp, &stats->iterations));
+  PetscCall(KSPGetResidualNorm(m_ksp, &stats->residual));
+  PetscCall(MatGetSize(m_A, &stats->rows_global, nullptr));
+  const PetscScalar *xr;
+  PetscCall(VecGetArrayRead(m_x, &xr));
+  for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = ps.row[i] >= 0 ? xr[ps.row[i] - m_row_begin] : 0.0;
+  PetscCall(VecRestoreArrayRead(m_x, &xr));
+  PetscCall(PetscLogEventEnd(events::ppe_solve, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::apply(const particles::ParticleStore &ps, const std::vector<Real> &field, std::vector<Real> &result)
+{
+  Vec in, out;
+  PetscScalar *a;
+  const PetscScalar *c;
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateVecs(m_A, &in, &out));
+  PetscCall(VecGetArray(in, &a));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) a[ps.row[i] - m_row_begin] = field[i];
+  PetscCall(VecRestoreArray(in, &a));
+  PetscCall(MatMult(m_A, in, out));
+  result.assign(ps.n_owned, 0.0);
+  PetscCall(VecGetArrayRead(out, &c));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) result[i] = c[ps.row[i] - m_row_begin];
+  PetscCall(VecRestoreArrayRead(out, &c));
+  PetscCall(VecDestroy(&in));
+  PetscCall(VecDestroy(&out));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace cpm::ppe

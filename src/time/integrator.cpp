@@ -1,0 +1,495 @@
+/// \file integrator.cpp
+/// \brief The CPM projection step, its regularisation (collision, shifting) and its safety checks.
+#include <cpm/core/error.hpp>
+#include <cpm/core/events.hpp>
+#include <cpm/surface/free_surface.hpp>
+#include <cpm/time/integrator.hpp>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace cpm::time {
+
+using particles::ParticleStore;
+
+namespace {
+/// Wendland C2 kernel gradient factor dW/dr / r (2D), support 2h; used for the shifting concentration.
+inline Real wendland_grad_over_r(Real r, Real h) noexcept
+{
+  const Real q = r / h;
+  if (q >= 2.0) return 0.0;
+  const Real a = 7.0 / (4.0 * M_PI * h * h), t = 1.0 - 0.5 * q;
+  return a * (-5.0 * q * t * t * t) / (h * r + 1e-300);
+}
+inline bool is_fluid(const ParticleStore &ps, std::size_t i) { return (Kind)ps.kind[i] == Kind::fluid; }
+} // namespace
+
+PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, decomp::SlabPartition slabs)
+{
+  PetscFunctionBeginUser;
+  m_comm = comm;
+  m_spec = spec;
+  m_slabs = std::move(slabs);
+  const Real l0 = spec.resolution.l0;
+  m_prm.spec = spec.numerics;
+  m_prm.l0 = l0;
+  m_prm.rho = spec.fluid.density;
+  m_prm.nu = spec.fluid.viscosity + spec.numerics.artificial_viscosity;
+  m_prm.gx = spec.fluid.gravity[0], m_prm.gy = spec.fluid.gravity[1];
+  m_prm.r_d = spec.numerics.support_ratio * l0;
+  m_prm.r_e = spec.numerics.density_ratio * l0;
+  // a dummy inside a stencil must find its wall particle (up to 2 sqrt(2) l0 away) locally
+  m_prm.halo_width = m_prm.r_d + 3.0 * l0;
+  m_wendland = spec.numerics.density_kernel == casefile::NumericsSpec::DensityKernel::wendland;
+  m_prm.n0 = m_wendland ? geometry::lattice_wendland_density(l0, 0.5 * m_prm.r_d) : geometry::lattice_number_density(l0, m_prm.r_e);
+  m_segments = geometry::wall_segments(spec.geometry);
+  if (spec.geometry.domain_given) {
+    m_dom_lo[0] = spec.geometry.domain_lo[0], m_dom_lo[1] = spec.geometry.domain_lo[1];
+    m_dom_hi[0] = spec.geometry.domain_hi[0], m_dom_hi[1] = spec.geometry.domain_hi[1];
+  } else {
+    m_dom_lo[0] = m_dom_lo[1] = 1e300, m_dom_hi[0] = m_dom_hi[1] = -1e300;
+    for (const auto &w : spec.geometry.walls)
+      for (const auto &p : w.points)
+        m_dom_lo[0] = std::min(m_dom_lo[0], p[0]), m_dom_lo[1] = std::min(m_dom_lo[1], p[1]), m_dom_hi[0] = std::max(m_dom_hi[0], p[0]),
+        m_dom_hi[1] = std::max(m_dom_hi[1], p[1]);
+    for (int d = 0; d < 2; ++d) m_dom_lo[d] -= 4 * l0, m_dom_hi[d] += 4 * l0;
+  }
+  PetscCall(m_slabs.check_width(comm, m_prm.halo_width, m_dom_lo[0], m_dom_hi[0]));
+  m_walls.set_first_order_surface(spec.numerics.surface_gradient == casefile::NumericsSpec::SurfaceGradient::first);
+  PetscCall(m_ppe.setup(comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::remove_escaped(StepContext &ctx)
+{
+  PetscFunctionBeginUser;
+  ParticleStore &ps = particles;
+  m_keep.assign(ps.n_owned, 1);
+  PetscInt removed = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (is_fluid(ps, i) && (ps.x[i] < m_dom_lo[0] || ps.x[i] > m_dom_hi[0] || ps.y[i] < m_dom_lo[1] || ps.y[i] > m_dom_hi[1])) {
+      m_keep[i] = 0, ++removed;
+      PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": particle %lld left the domain at (%g, %g) and is removed\n", ctx.step, (long long)ps.gid[i],
+                          (double)ps.x[i], (double)ps.y[i]));
+    }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &removed, 1, MPIU_INT, MPI_SUM, m_comm));
+  if (removed) {
+    ps.compact_owned(m_keep);
+    ctx.removed_total += removed;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::decompose(StepContext *ctx)
+{
+  ParticleStore &ps = particles;
+  PetscInt moved = 0;
+  PetscFunctionBeginUser;
+  PetscCall(decomp::migrate(m_comm, m_slabs, ps, &moved));
+  if (ctx) ctx->n_moved = moved;
+  neighbors::NeighborList::cell_order(ps.x, ps.y, ps.n_owned, m_prm.r_d, m_perm);
+  ps.permute_owned(m_perm);
+  PetscCall(m_halo.build(m_comm, m_slabs, m_prm.halo_width, ps));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::build_geometry(StepContext *ctx)
+{
+  ParticleStore &ps = particles;
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::neigh_build, 0, 0, 0, 0));
+  m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
+  PetscCall(PetscLogEventEnd(events::neigh_build, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(events::free_surface, 0, 0, 0, 0));
+  surface::ArcParams arc{m_prm.spec.arc_radius_ratio * m_prm.l0, m_prm.spec.wet_sector_shrink_deg * M_PI / 180.0, 1.2 * m_prm.l0};
+  arc.wall_min_fluid = m_prm.spec.wall_min_fluid;
+  arc.wall_arc_test = m_prm.spec.wall_wet == casefile::NumericsSpec::WallWet::arc;
+  surface::detect(ps.x, ps.y, ps.kind, ps.nx, ps.ny, m_nl, arc, ps.free_surface);
+  PetscCall(m_halo.update(ps.free_surface));
+  m_walls.resolve_links(ps);
+  m_walls.dummy_flags(ps);
+  PetscInt dry = 0;
+  if (m_prm.spec.dry_wall_surface) {
+    dry = (PetscInt)m_walls.dry_wall_contact(ps, m_nl, 1.1 * m_prm.l0);
+    PetscCall(m_halo.update(ps.free_surface));
+    m_walls.dummy_flags(ps);
+  }
+  PetscCall(PetscLogEventEnd(events::free_surface, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(events::wls_build, 0, 0, 0, 0));
+  m_walls.stencil_mask(ps, m_nl, m_active, m_want);
+  const wls::WlsParams wp{m_prm.spec.weight == casefile::NumericsSpec::Weight::mps ? wls::Weight::mps : wls::Weight::quartic, m_prm.r_d, m_prm.l0,
+                          m_prm.spec.min_neighbors, m_prm.spec.rcond_min};
+  m_st.build(ps.x, ps.y, m_nl, m_active, m_want, wp);
+  PetscCall(PetscLogEventEnd(events::wls_build, 0, 0, 0, 0));
+  PetscInt counts[4] = {(PetscInt)m_st.n_first, (PetscInt)m_st.n_none, dry, 0};
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (is_fluid(ps, i) && !ps.free_surface[i] && m_st.order[i] != wls::order_second) ++counts[3];
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPIU_INT, MPI_SUM, m_comm));
+  if (ctx) ctx->stencil_first = counts[0], ctx->stencil_none = counts[1], ctx->dry_contact = counts[2], ctx->surface_fallbacks = counts[3];
+  PetscCall(m_ppe.number_rows(ps, m_st, m_halo));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::refresh_geometry()
+{
+  PetscFunctionBeginUser;
+  PetscCall(decompose(nullptr));
+  PetscCall(build_geometry(nullptr));
+  PetscCall(m_halo.update({&particles.p}));
+  m_walls.dummy_pressure(particles, m_prm.rho, m_prm.gx, m_prm.gy);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+ppe::WallRowMode Integrator::wall_row_mode() const
+{
+  if (m_prm.spec.wall_row == casefile::NumericsSpec::WallRow::laplacian) return {false, 0};
+  return {true, m_prm.r_d};
+}
+
+void Integrator::predictor(Real dt)
+{
+  ParticleStore &ps = particles;
+  const std::size_t n = ps.size();
+  m_us.resize(n), m_vs.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    // walls and dummies get the virtual predictor v* = v_w + g dt (method.md section 9, fix 1)
+    m_us[i] = ps.u[i] + m_prm.gx * dt;
+    m_vs[i] = ps.v[i] + m_prm.gy * dt;
+  }
+  if (m_prm.nu <= 0) return;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i) || m_st.order[i] != wls::order_second) continue;
+    Real lu = 0, lv = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      lu += m_st.lap[k] * (ps.u[j] - ps.u[i]), lv += m_st.lap[k] * (ps.v[j] - ps.v[i]);
+    }
+    m_us[i] += m_prm.nu * lu * dt, m_vs[i] += m_prm.nu * lv * dt;
+  }
+}
+
+void Integrator::wall_velocity(Real dt)
+{
+  // The velocity that wall particles carry into div v*: the wall's own normal motion plus the
+  // virtual gravity step (method.md section 9, fix 1), and the tangential velocity of the fluid
+  // next to it. With the no-slip value instead, fluid sliding along a wall shows a spurious
+  // divergence wherever the wetted stencil is one-sided (the contact line of a draining column
+  // took 14 kPa at a point where 1.5 kPa is hydrostatic, and ejected particles). No slip still
+  // holds in the viscous term, which uses the particles' real velocity.
+  ParticleStore &ps = particles;
+  const Real rd = m_prm.r_d;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if ((Kind)ps.kind[i] != Kind::wall || ps.free_surface[i]) continue;
+    Real su = 0, sv = 0, sw = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      if (!is_fluid(ps, j)) continue;
+      const Real w = wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), rd);
+      su += w * m_us[j], sv += w * m_vs[j], sw += w;
+    }
+    const Real nx = ps.nx[i], ny = ps.ny[i];
+    const Real own_n = (ps.u[i] + m_prm.gx * dt) * nx + (ps.v[i] + m_prm.gy * dt) * ny;
+    Real fu = 0, fv = 0;
+    if (sw > 0) {
+      fu = su / sw, fv = sv / sw;
+      const Real fn = fu * nx + fv * ny;
+      fu -= fn * nx, fv -= fn * ny;
+    }
+    m_us[i] = fu + own_n * nx, m_vs[i] = fv + own_n * ny;
+  }
+}
+
+void Integrator::pressure_source(Real dt)
+{
+  ParticleStore &ps = particles;
+  using Source = casefile::NumericsSpec::Source;
+  const Source src = m_prm.spec.source;
+  m_src.assign(ps.n_owned, 0.0);
+  m_inv_rho.assign(ps.n_owned, 1.0 / m_prm.rho);
+  const Real re = m_prm.r_e, dt2 = dt * dt;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0) continue;
+    Real div = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      if (!m_active[k]) continue;
+      const std::size_t j = m_nl[k];
+      div += m_st.gx[k] * (m_us[j] - m_us[i]) + m_st.gy[k] * (m_vs[j] - m_vs[i]);
+    }
+    Real s = 0;
+    if (src != Source::density) s = div / dt;
+    if (src != Source::divergence) {
+      // number density at the predicted positions (the particles are at r* during the solve)
+      Real n = 0;
+      for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+        const std::size_t j = m_nl[k];
+        const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+        if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
+        else if (r < re && r > 0) n += re / r - 1.0;
+      }
+      const Real ratio = n / m_prm.n0;
+      if (src == Source::density) {
+        s = (1.0 - ratio) / dt2;
+        m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
+      } else {
+        s += m_prm.spec.density_weight * (1.0 - ratio) / dt2;
+      }
+    }
+    m_src[i] = s;
+  }
+}
+
+void Integrator::corrector(Real dt)
+{
+  ParticleStore &ps = particles;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    Real px = 0, py = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const Real dp = ps.p[m_nl[k]] - ps.p[i];
+      px += m_st.gx[k] * dp, py += m_st.gy[k] * dp;
+    }
+    ps.u[i] = m_us[i] - dt * px / m_prm.rho;
+    ps.v[i] = m_vs[i] - dt * py / m_prm.rho;
+  }
+}
+
+void Integrator::collide()
+{
+  // Pairs closer than distance_ratio l0 that approach each other lose (1 + e) of their normal
+  // approach speed (shared equally between fluid particles; all of it against a wall). Impulses
+  // are computed from the pre-collision velocities (Jacobi), so the result is independent of the
+  // particle order and of the decomposition.
+  ParticleStore &ps = particles;
+  const Real dc = m_prm.spec.collision.distance_ratio * m_prm.l0, e = m_prm.spec.collision.restitution;
+  m_du.assign(ps.n_owned, 0.0), m_dv.assign(ps.n_owned, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      const Real dx = ps.x[j] - ps.x[i], dy = ps.y[j] - ps.y[i], r = std::hypot(dx, dy);
+      if (r >= dc || r <= 0) continue;
+      const Real nx = dx / r, ny = dy / r;
+      const Real vn = (ps.u[i] - ps.u[j]) * nx + (ps.v[i] - ps.v[j]) * ny;
+      if (vn <= 0) continue;
+      const Real share = is_fluid(ps, j) ? 0.5 : 1.0;
+      m_du[i] -= share * (1.0 + e) * vn * nx, m_dv[i] -= share * (1.0 + e) * vn * ny;
+    }
+  }
+  for (std::size_t i = 0; i < ps.n_owned; ++i) ps.u[i] += m_du[i], ps.v[i] += m_dv[i];
+}
+
+PetscErrorCode Integrator::shift()
+{
+  // Fickian shifting (Lind et al. 2012): dr = -A h^2 grad C, grad C from a Wendland kernel with
+  // support r_d over every neighbour (solids included, so walls push). In the surface region
+  // (surface particles and particles with a surface neighbour) only the part tangential to the
+  // surface is kept, with the normal of the nearest surface particle: there the kernel sum is
+  // truncated, and the normal part would pull the sub-surface rows up without any velocity (a
+  // still tank measured this: a second-row particle crept to the surface in 4 s and broke it).
+  // The velocity is carried to the new position by a first-order Taylor term.
+  ParticleStore &ps = particles;
+  const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient, vol = m_prm.l0 * m_prm.l0;
+  const Real cap = m_prm.spec.shifting.max_fraction * m_prm.l0;
+  const std::size_t n = ps.size();
+  PetscFunctionBeginUser;
+  m_dx.assign(n, 0.0), m_dy.assign(n, 0.0);
+  m_sn_x.assign(n, 0.0), m_sn_y.assign(n, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    Real cx = 0, cy = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], r = std::hypot(dx, dy);
+      const Real g = wendland_grad_over_r(r, h) * vol;
+      cx += g * dx, cy += g * dy;
+    }
+    m_dx[i] = -A * h * h * cx, m_dy[i] = -A * h * h * cy;
+    const Real c = std::hypot(cx, cy);
+    if (ps.free_surface[i] && c > 0) m_sn_x[i] = -cx / c, m_sn_y[i] = -cy / c;
+  }
+  if (m_prm.spec.shifting.surface_tangential) PetscCall(m_halo.update({&m_sn_x, &m_sn_y}));
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    Real sx = m_dx[i], sy = m_dy[i];
+    if (m_prm.spec.shifting.surface_tangential) {
+      // the normal of this particle if on the surface, else of the nearest surface neighbour
+      Real nx = m_sn_x[i], ny = m_sn_y[i], best = ps.free_surface[i] ? 0 : 1e300;
+      bool region = ps.free_surface[i] != 0;
+      for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !ps.free_surface[i]; ++k) {
+        const std::size_t j = m_nl[k];
+        if (!is_fluid(ps, j) || !ps.free_surface[j]) continue;
+        const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+        region = true;
+        if (r < best) best = r, nx = m_sn_x[j], ny = m_sn_y[j];
+      }
+      if (region) {
+        const Real sn = sx * nx + sy * ny;
+        sx -= sn * nx, sy -= sn * ny;
+      }
+    }
+    const Real s = std::hypot(sx, sy);
+    if (s > cap) sx *= cap / s, sy *= cap / s;
+    m_dx[i] = sx, m_dy[i] = sy;
+  }
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i) || (m_dx[i] == 0 && m_dy[i] == 0)) continue;
+    Real ux, uy, vx, vy;
+    m_st.gradient(m_nl, ps.u, i, &ux, &uy);
+    m_st.gradient(m_nl, ps.v, i, &vx, &vy);
+    ps.x[i] += m_dx[i], ps.y[i] += m_dy[i];
+    ps.u[i] += ux * m_dx[i] + uy * m_dy[i], ps.v[i] += vx * m_dx[i] + vy * m_dy[i];
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::check_finite(const StepContext &ctx, const char *what)
+{
+  const ParticleStore &ps = particles;
+  std::ostringstream msg;
+  bool bad = false;
+  PetscFunctionBeginUser;
+  for (std::size_t i = 0; i < ps.n_owned && !bad; ++i)
+    if (!std::isfinite(ps.p[i]) || !std::isfinite(ps.u[i]) || !std::isfinite(ps.v[i]) || !std::isfinite(ps.x[i]) || !std::isfinite(ps.y[i])) {
+      bad = true;
+      msg << "numerical failure at step " << ctx.step << ", t = " << ctx.t << ": non-finite " << what << " at particle " << ps.gid[i] << " ("
+          << kind_names[(int)ps.kind[i]] << ", x = " << ps.x[i] << ", y = " << ps.y[i] << ", p = " << ps.p[i] << ")";
+    }
+  PetscCall(collective_check(m_comm, bad, msg.str(), PETSC_ERR_FP));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::check_motion(StepContext &ctx)
+{
+  ParticleStore &ps = particles;
+  std::ostringstream msg;
+  bool stop = false;
+  PetscInt count = 0;
+  PetscFunctionBeginUser;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    for (const auto &s : m_segments) {
+      if (!geometry::crosses(s, m_x0[i], m_y0[i], ps.x[i], ps.y[i])) continue;
+      ++count;
+      if (m_prm.spec.on_penetration == casefile::NumericsSpec::Penetration::stop) {
+        if (!stop)
+          msg << "particle " << ps.gid[i] << " went through a wall at step " << ctx.step << ", t = " << ctx.t << ": from (" << m_x0[i] << ", " << m_y0[i]
+              << ") to (" << ps.x[i] << ", " << ps.y[i] << "); set numerics.on_penetration: reflect to push such particles back instead";
+        stop = true;
+      } else {
+        // put it back where it was and remove the velocity that carried it through
+        const Real tx = s.bx - s.ax, ty = s.by - s.ay, L = std::hypot(tx, ty), nx = -ty / L, ny = tx / L;
+        const Real vn = ps.u[i] * nx + ps.v[i] * ny;
+        ps.x[i] = m_x0[i], ps.y[i] = m_y0[i], ps.u[i] -= vn * nx, ps.v[i] -= vn * ny;
+      }
+      break;
+    }
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &count, 1, MPIU_INT, MPI_SUM, m_comm));
+  ctx.penetrations_total += count;
+  PetscCall(collective_check(m_comm, stop, msg.str(), PETSC_ERR_CONV_FAILED));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::step(StepContext &ctx)
+{
+  ParticleStore &ps = particles;
+  const Real dt = ctx.dt;
+  PetscFunctionBeginUser;
+  PetscCall(remove_escaped(ctx));
+  PetscCall(decompose(&ctx));
+  // The PPE and its stencils live at the predicted positions r* = r + (v + g dt) dt (method.md
+  // section 2; walls get the virtual r_w + g dt^2, fix 1). Evaluating them at r^k instead, with
+  // the trapezoidal position update, amplifies every free-surface oscillation by (1 + (w dt)^2/2)
+  // per step: a jittered still tank gained energy four-fold per second that way.
+  const std::size_t n_local = ps.size();
+  m_x0.assign(ps.x.begin(), ps.x.begin() + n_local);
+  m_y0.assign(ps.y.begin(), ps.y.begin() + n_local);
+  for (std::size_t i = 0; i < n_local; ++i) {
+    const bool fluid = is_fluid(ps, i);
+    ps.x[i] += ((fluid ? ps.u[i] : 0) + m_prm.gx * dt) * dt;
+    ps.y[i] += ((fluid ? ps.v[i] : 0) + m_prm.gy * dt) * dt;
+  }
+  PetscCall(build_geometry(&ctx));
+
+  PetscCall(PetscLogEventBegin(events::predictor, 0, 0, 0, 0));
+  predictor(dt);
+  PetscCall(m_halo.update({&m_us, &m_vs}));
+  if (m_prm.spec.wall_divergence == casefile::NumericsSpec::WallDivergence::slip) {
+    wall_velocity(dt);
+    PetscCall(m_halo.update({&m_us, &m_vs}));
+    m_walls.dummy_velocity(ps, m_us, m_vs);
+  }
+  pressure_source(dt);
+  PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
+
+  PetscCall(m_ppe.assemble(ps, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, m_prm.gx, m_prm.gy, wall_row_mode()));
+  PetscCall(m_ppe.solve(ps, &ctx.ppe));
+  PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
+             "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",
+             ctx.step, (double)ctx.t, KSPConvergedReasons[ctx.ppe.reason], ctx.ppe.iterations, (double)ctx.ppe.residual);
+  PetscCall(check_finite(ctx, "pressure"));
+  if (m_prm.spec.clamp_negative_pressure)
+    for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = std::max(ps.p[i], Real(0));
+  PetscCall(m_halo.update({&ps.p}));
+  m_walls.dummy_pressure(ps, m_prm.rho, m_prm.gx, m_prm.gy);
+
+  PetscCall(PetscLogEventBegin(events::corrector, 0, 0, 0, 0));
+  m_u0.assign(ps.u.begin(), ps.u.begin() + ps.n_owned);
+  m_v0.assign(ps.v.begin(), ps.v.begin() + ps.n_owned);
+  corrector(dt);
+  PetscCall(PetscLogEventEnd(events::corrector, 0, 0, 0, 0));
+
+  PetscCall(PetscLogEventBegin(events::regularise, 0, 0, 0, 0));
+  if (m_prm.spec.collision.enabled) {
+    PetscCall(m_halo.update({&ps.u, &ps.v}));
+    collide();
+  }
+  // r^{k+1} = r^k + (v^k + v^{k+1}) dt / 2, from r^k (not r*); solids return to where they are
+  std::copy(m_x0.begin(), m_x0.end(), ps.x.begin());
+  std::copy(m_y0.begin(), m_y0.end(), ps.y.begin());
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
+  if (m_prm.spec.shifting.enabled) {
+    PetscCall(m_halo.update({&ps.x, &ps.y, &ps.u, &ps.v}));
+    PetscCall(shift());
+  }
+  PetscCall(PetscLogEventEnd(events::regularise, 0, 0, 0, 0));
+  PetscCall(check_finite(ctx, "velocity or position"));
+  PetscCall(check_motion(ctx));
+
+  Real vmax = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (is_fluid(ps, i)) vmax = std::max(vmax, std::hypot(ps.u[i], ps.v[i]));
+  PetscCallMPI(MPI_Allreduce(&vmax, &ctx.v_max, 1, MPIU_REAL, MPI_MAX, m_comm));
+  ctx.t += dt;
+  ++ctx.step;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::choose_dt(StepContext &ctx) const
+{
+  const auto &ts = m_spec.time;
+  PetscFunctionBeginUser;
+  const Real courant = ctx.v_max * ts.dt / m_prm.l0;
+  if (ts.mode == casefile::TimeSpec::Mode::adaptive) {
+    ctx.dt = ctx.v_max > 0 ? std::min(ts.dt, ts.cfl * m_prm.l0 / ctx.v_max) : ts.dt;
+  } else {
+    ctx.dt = ts.dt;
+    if (courant > ts.cfl_max) {
+      ++ctx.cfl_breaches;
+      PetscCheck(ts.on_cfl_breach != casefile::TimeSpec::CflBreach::stop, m_comm, PETSC_ERR_ARG_OUTOFRANGE,
+                 "CFL bound breached at step %" PetscInt_FMT ", t = %g: v_max dt / l0 = %g > time.cfl_max = %g with fixed dt = %g; use time.mode: adaptive or a smaller dt",
+                 ctx.step, (double)ctx.t, (double)courant, (double)ts.cfl_max, (double)ts.dt);
+      if (ctx.cfl_breaches == 1)
+        PetscCall(PetscPrintf(m_comm, "WARNING: CFL bound breached at step %" PetscInt_FMT ", t = %g: v_max dt / l0 = %g > %g (fixed dt); counted in summary.json\n", ctx.step,
+                              (double)ctx.t, (double)courant, (double)ts.cfl_max));
+    }
+  }
+  // never step past the end time
+  if (ctx.t + ctx.dt > ts.end) ctx.dt = std::max(ts.end - ctx.t, Real(0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace cpm::time

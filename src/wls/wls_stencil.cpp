@@ -1,0 +1,95 @@
+/// \file wls_stencil.cpp
+/// \brief Per-particle 5x5 (or 2x2 fallback) weighted least-squares fits with Eigen fixed-size matrices.
+#include <cpm/wls/wls_stencil.hpp>
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace cpm::wls {
+
+Real weight(Weight kind, Real r, Real rd) noexcept
+{
+  if (r >= rd || r <= 0) return 0;
+  if (kind == Weight::mps) return rd / r - 1.0;
+  const Real q = r / rd;
+  return 1.0 - 6.0 * q * q + 8.0 * q * q * q - 3.0 * q * q * q * q;
+}
+
+void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, const neighbors::NeighborList &nl,
+                     const std::vector<std::uint8_t> &active, const std::vector<std::uint8_t> &want, const WlsParams &prm) noexcept
+{
+  using Vec5 = Eigen::Matrix<Real, 5, 1>;
+  using Mat5 = Eigen::Matrix<Real, 5, 5>;
+  const std::size_t n = nl.offsets().size() - 1;
+  gx.assign(nl.size(), 0.0), gy.assign(nl.size(), 0.0), lap.assign(nl.size(), 0.0);
+  order.assign(n, order_none);
+  n_second = n_first = n_none = 0;
+  const Real inv = 1.0 / prm.l0, rd = prm.radius;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!want[i]) continue;
+    const bool first_only = want[i] == 2;
+    Mat5 M = Mat5::Zero();
+    Eigen::Matrix<Real, 2, 2> M1 = Eigen::Matrix<Real, 2, 2>::Zero();
+    int count = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      if (!active[k]) continue;
+      const std::size_t j = nl[k];
+      const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
+      const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+      if (w <= 0) continue;
+      const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
+      M.noalias() += (w * w) * P * P.transpose();
+      ++count;
+    }
+    bool second = false;
+    if (count >= prm.min_neighbors && !first_only) {
+      Eigen::LLT<Mat5> llt(M);
+      if (llt.info() == Eigen::Success && llt.rcond() >= prm.rcond_min) {
+        const Mat5 C = llt.solve(Mat5::Identity());
+        const Vec5 cx = C.row(0).transpose(), cy = C.row(1).transpose(), cl = (C.row(2) + C.row(4)).transpose();
+        for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+          if (!active[k]) continue;
+          const std::size_t j = nl[k];
+          const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
+          const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+          if (w <= 0) continue;
+          const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
+          const Real w2 = w * w;
+          gx[k] = w2 * cx.dot(P) * inv, gy[k] = w2 * cy.dot(P) * inv, lap[k] = w2 * cl.dot(P) * inv * inv;
+        }
+        second = true;
+      }
+    }
+    if (second) {
+      order[i] = order_second, ++n_second;
+      continue;
+    }
+    // First-order fallback: a gradient from the 2x2 fit, no Laplacian.
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      if (!active[k]) continue;
+      const std::size_t j = nl[k];
+      const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
+      const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+      M1(0, 0) += w * w * h * h, M1(0, 1) += w * w * h * kk, M1(1, 1) += w * w * kk * kk;
+    }
+    M1(1, 0) = M1(0, 1);
+    const Real det = M1.determinant(), tr = M1.trace();
+    if (tr > 0 && det > 1e-3 * tr * tr) {
+      const Eigen::Matrix<Real, 2, 2> C1 = M1.inverse();
+      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+        if (!active[k]) continue;
+        const std::size_t j = nl[k];
+        const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
+        const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+        gx[k] = w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv;
+        gy[k] = w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv;
+      }
+      order[i] = order_first;
+      if (!first_only) ++n_first;
+    } else {
+      ++n_none;
+    }
+  }
+}
+
+} // namespace cpm::wls

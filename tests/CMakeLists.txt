@@ -1,0 +1,44 @@
+find_package(GTest REQUIRED)
+set(CPM_MPIEXEC_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+
+# Serial unit test: unit.<module>.<topic>
+function(cpm_add_unit_test module topic)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  set(exe test_${module}_${topic})
+  add_executable(${exe} unit/${module}/test_${topic}.cpp)
+  target_link_libraries(${exe} PRIVATE ${T_LIBS} GTest::gtest_main)
+  add_test(NAME unit.${module}.${topic} COMMAND ${exe})
+  set_tests_properties(unit.${module}.${topic} PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${CPM_MPIEXEC_ENV}")
+endfunction()
+
+# MPI test run at each rank count: mpi.<module>.<topic>.np<N>; the harness initialises PETSc.
+function(cpm_add_mpi_test module topic)
+  cmake_parse_arguments(T "" "" "LIBS;RANKS" ${ARGN})
+  set(exe test_mpi_${module}_${topic})
+  add_executable(${exe} mpi/${module}/test_${topic}.cpp harness/gtest_petsc_main.cpp)
+  target_link_libraries(${exe} PRIVATE ${T_LIBS} GTest::gtest)
+  foreach(n ${T_RANKS})
+    set(name mpi.${module}.${topic}.np${n})
+    add_test(NAME ${name} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n} --oversubscribe ${MPIEXEC_PREFLAGS} $<TARGET_FILE:${exe}> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(${name} PROPERTIES LABELS "mpi;np${n}" PROCESSORS ${n} TIMEOUT 300 ENVIRONMENT "${CPM_MPIEXEC_ENV}")
+  endforeach()
+endfunction()
+
+cpm_add_unit_test(case case_loader LIBS cpm_case)
+cpm_add_unit_test(wls stencil LIBS cpm_wls cpm_geometry)
+cpm_add_unit_test(surface arc LIBS cpm_surface)
+cpm_add_unit_test(geometry generation LIBS cpm_geometry cpm_case)
+cpm_add_unit_test(neighbors neighbor_list LIBS cpm_neighbors)
+
+cpm_add_mpi_test(decomp halo LIBS cpm_decomp cpm_neighbors RANKS 1 2 3)
+cpm_add_mpi_test(ppe assembly LIBS cpm_time cpm_geometry cpm_case RANKS 1 2 3)
+
+# Bad input: every tests/errors/NAME.yaml must fail with the message in NAME.expected, before any output.
+file(GLOB error_cases CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/errors/*.yaml)
+foreach(f ${error_cases})
+  get_filename_component(name ${f} NAME_WE)
+  add_test(NAME errors.${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/errors/check_error_case.sh $<TARGET_FILE:cpm_petsc> ${f}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/errors/${name}.expected ${CMAKE_CURRENT_BINARY_DIR}/errors_out/${name})
+  set_tests_properties(errors.${name} PROPERTIES LABELS errors TIMEOUT 60 ENVIRONMENT "${CPM_MPIEXEC_ENV}")
+endforeach()

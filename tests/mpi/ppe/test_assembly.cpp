@@ -1,0 +1,133 @@
+/// \file test_assembly.cpp
+/// \brief Decomposition independence of the PPE: the same particle set assembled on one rank and
+/// on all ranks gives the same row classification and the same matrix action, mapped back by
+/// particle id; and the hydrostatic solve reproduces rho g (h - y).
+#include <cpm/geometry/particle_generation.hpp>
+#include <cpm/time/integrator.hpp>
+#include <gtest/gtest.h>
+#include <cmath>
+#include <map>
+#include <random>
+
+using namespace cpm;
+
+namespace {
+casefile::CaseSpec tank_case()
+{
+  casefile::CaseSpec s;
+  s.name = "ppe_test";
+  s.resolution.l0 = 0.02;
+  casefile::WallSpec w;
+  w.name = "tank";
+  w.points = {{0, 0.5}, {0, 0}, {1, 0}, {1, 0.5}};
+  s.geometry.walls.push_back(w);
+  casefile::FluidRegionSpec f;
+  f.lo = {0, 0}, f.hi = {1, 0.3};
+  s.geometry.fluid.push_back(f);
+  return s;
+}
+
+/// Distribute the generated set (fluid jittered deterministically by id) over comm.
+PetscErrorCode make(MPI_Comm comm, time::Integrator &integ, const casefile::CaseSpec &spec)
+{
+  PetscMPIInt rank, size;
+  PetscFunctionBeginUser;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  auto gen = geometry::generate(spec);
+  std::vector<Real> xs, ws;
+  for (auto &g : gen) xs.push_back(g.x), ws.push_back(1.0);
+  decomp::SlabPartition slabs;
+  slabs.set_balanced(size, xs, ws);
+  for (std::size_t k = 0; k < gen.size(); ++k) {
+    auto g = gen[k];
+    if (g.kind == Kind::fluid) {
+      std::mt19937 rng((unsigned)k);
+      std::uniform_real_distribution<Real> U(-0.1, 0.1);
+      g.x += U(rng) * spec.resolution.l0, g.y += U(rng) * spec.resolution.l0;
+    }
+    if (slabs.owner(g.x) == rank)
+      integ.particles.push_back(particles::ParticleRecord{g.x, g.y, 0, 0, 0, g.nx, g.ny, (GlobalId)k, (GlobalId)g.link, 0, (std::int8_t)g.kind});
+  }
+  PetscCall(integ.setup(comm, spec, slabs));
+  PetscCall(integ.refresh_geometry());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+/// Matrix action on f(gid) = sin(3 gid); returns gid -> (row?, result)
+PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out)
+{
+  PetscFunctionBeginUser;
+  auto &ps = integ.particles;
+  std::vector<Real> src(ps.n_owned), inv(ps.n_owned, 1e-3), f(ps.n_owned), y;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) src[i] = std::cos((Real)ps.gid[i]), f[i] = std::sin(3.0 * (Real)ps.gid[i]);
+  auto &ppe = integ.ppe_solver();
+  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
+  PetscCall(ppe.apply(ps, f, y));
+  // gather (gid, y) for unknown rows to every rank
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) mine.push_back((double)ps.gid[i]), mine.push_back(y[i]);
+  PetscMPIInt size;
+  MPI_Comm comm = integ.comm();
+  MPI_Comm_size(comm, &size);
+  int c = (int)mine.size();
+  std::vector<int> counts(size), displ(size, 0);
+  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<double> all(displ[size - 1] + counts[size - 1]);
+  MPI_Allgatherv(mine.data(), c, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm);
+  for (std::size_t k = 0; k < all.size(); k += 2) out[(GlobalId)all[k]] = all[k + 1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+} // namespace
+
+TEST(Ppe, SameActionOnOneAndAllRanks)
+{
+  const auto spec = tank_case();
+  std::map<GlobalId, Real> serial, parallel;
+  {
+    time::Integrator one;
+    ASSERT_EQ(make(PETSC_COMM_SELF, one, spec), PETSC_SUCCESS);
+    ASSERT_EQ(action(one, serial), PETSC_SUCCESS);
+  }
+  {
+    time::Integrator all;
+    ASSERT_EQ(make(PETSC_COMM_WORLD, all, spec), PETSC_SUCCESS);
+    ASSERT_EQ(action(all, parallel), PETSC_SUCCESS);
+  }
+  ASSERT_EQ(serial.size(), parallel.size()) << "same unknowns";
+  ASSERT_GT(serial.size(), 500u);
+  Real scale = 0;
+  for (auto &[g, v] : serial) scale = std::max(scale, std::fabs(v));
+  for (auto &[g, v] : serial) {
+    ASSERT_TRUE(parallel.count(g)) << "gid " << g;
+    EXPECT_NEAR(parallel[g], v, 1e-12 * scale) << "gid " << g;
+  }
+}
+
+TEST(Ppe, HydrostaticSolveFromRest)
+{
+  // A resting, perfect lattice: with the virtual wall predictor, one step's PPE gives rho g (h - y)
+  auto spec = tank_case();
+  time::Integrator integ;
+  casefile::CaseSpec s = spec;
+  ASSERT_EQ(make(PETSC_COMM_WORLD, integ, s), PETSC_SUCCESS);
+  time::StepContext ctx;
+  ctx.dt = 2e-3;
+  ASSERT_EQ(integ.step(ctx), PETSC_SUCCESS);
+  EXPECT_GT(ctx.ppe.reason, 0);
+  auto &ps = integ.particles;
+  // the free-surface level: the top fluid row (jittered +-0.1 l0 around y = 0.3)
+  double err2 = 0, ref2 = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if ((Kind)ps.kind[i] != Kind::fluid || ps.free_surface[i]) continue;
+    const double ref = 1000 * 9.81 * (0.3 - ps.y[i]);
+    err2 += (ps.p[i] - ref) * (ps.p[i] - ref), ref2 += ref * ref;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &err2, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &ref2, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  const double rel = std::sqrt(err2 / ref2);
+  PetscPrintf(PETSC_COMM_WORLD, "hydrostatic first-step pressure error (jittered +-0.1 l0): %.3e\n", rel);
+  EXPECT_LT(rel, 0.05);
+}

@@ -1,0 +1,91 @@
+/// \file test_generation.cpp
+/// \brief Wall, dummy and fluid generation: spacing, corners without gaps or doubles, dummy links.
+#include <cpm/geometry/particle_generation.hpp>
+#include <gtest/gtest.h>
+#include <cmath>
+
+using namespace cpm;
+
+namespace {
+casefile::CaseSpec tank(Real l0)
+{
+  casefile::CaseSpec s;
+  s.resolution.l0 = l0;
+  casefile::WallSpec w;
+  w.name = "tank";
+  w.points = {{0, 0.5}, {0, 0}, {1, 0}, {1, 0.5}};
+  s.geometry.walls.push_back(w);
+  casefile::FluidRegionSpec f;
+  f.lo = {0, 0}, f.hi = {1, 0.3};
+  s.geometry.fluid.push_back(f);
+  return s;
+}
+Real min_pair_distance(const std::vector<geometry::GeneratedParticle> &g)
+{
+  Real m = 1e300;
+  for (std::size_t a = 0; a < g.size(); ++a)
+    for (std::size_t b = a + 1; b < g.size(); ++b) m = std::min(m, std::hypot(g[a].x - g[b].x, g[a].y - g[b].y));
+  return m;
+}
+} // namespace
+
+TEST(Generation, TankCountsSpacingAndCorners)
+{
+  const Real l0 = 0.05;
+  auto g = geometry::generate(tank(l0));
+  int nf = 0, nw = 0, nd = 0;
+  for (const auto &p : g) (p.kind == Kind::fluid ? nf : p.kind == Kind::wall ? nw : nd)++;
+  EXPECT_EQ(nf, 19 * 6);               // x = l0 .. 1 - l0, y = l0 .. 0.3
+  EXPECT_EQ(nw, 10 + 20 + 10 + 1);     // 41 points along the U
+  EXPECT_NEAR(min_pair_distance(g), l0, 1e-9) << "no doubles anywhere";
+  // the mitred corner fills the square below-left of the tank: (-l0,-l0), (-2l0,-l0), (-l0,-2l0), (-2l0,-2l0)
+  for (auto [cx, cy] : {std::pair{-1, -1}, {-2, -1}, {-1, -2}, {-2, -2}, {21, -2}, {22, -1}}) {
+    bool found = false;
+    for (const auto &p : g) found |= std::hypot(p.x - cx * l0, p.y - cy * l0) < 1e-9 && p.kind == Kind::dummy;
+    EXPECT_TRUE(found) << "dummy at (" << cx << ", " << cy << ") l0";
+  }
+  for (const auto &p : g) {
+    if (p.kind != Kind::dummy) continue;
+    ASSERT_GE(p.link, 0);
+    const auto &w = g[p.link];
+    EXPECT_EQ(w.kind, Kind::wall);
+    EXPECT_LE(std::hypot(w.x - p.x, w.y - p.y), 2 * std::sqrt(2.0) * l0 + 1e-9);
+  }
+  // normals point into the fluid
+  for (const auto &p : g)
+    if (p.kind == Kind::wall) EXPECT_GT(p.nx * (0.5 - p.x) + p.ny * (0.25 - p.y), 0);
+}
+
+TEST(Generation, ConvexCornerAndSlopedWall)
+{
+  // a step: floor, up a 45-degree slope, crest, down: fluid above (left of travel)
+  casefile::CaseSpec s;
+  s.resolution.l0 = 0.02;
+  casefile::WallSpec w;
+  w.name = "bed";
+  w.points = {{0, 0}, {0.4, 0}, {0.6, 0.2}, {0.8, 0.2}, {1.0, 0.0}, {1.4, 0.0}};
+  s.geometry.walls.push_back(w);
+  casefile::FluidRegionSpec f;
+  f.lo = {0, 0}, f.hi = {0.3, 0.1};
+  s.geometry.fluid.push_back(f);
+  auto g = geometry::generate(s);
+  EXPECT_GT(min_pair_distance(g), 0.5 * 0.02);
+  // every wall particle has a dummy within 1.5 l0 below it (no gap in the first dummy layer)
+  for (const auto &p : g) {
+    if (p.kind != Kind::wall) continue;
+    Real best = 1e300;
+    for (const auto &q : g)
+      if (q.kind == Kind::dummy) best = std::min(best, std::hypot(q.x - p.x, q.y - p.y));
+    EXPECT_LT(best, 1.5 * 0.02) << "wall at (" << p.x << ", " << p.y << ")";
+  }
+}
+
+TEST(Generation, SegmentsCrossing)
+{
+  geometry::Segment s{0, 0, 1, 0};
+  EXPECT_TRUE(geometry::crosses(s, 0.5, 0.1, 0.5, -0.1));
+  EXPECT_FALSE(geometry::crosses(s, 0.5, 0.1, 0.5, 0.01));
+  EXPECT_FALSE(geometry::crosses(s, 1.5, 0.1, 1.5, -0.1));
+  EXPECT_NEAR(geometry::distance_to_segment(s, 0.5, 0.3), 0.3, 1e-15);
+  EXPECT_NEAR(geometry::distance_to_segment(s, 2, 0), 1.0, 1e-15);
+}

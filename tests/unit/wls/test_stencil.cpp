@@ -1,0 +1,150 @@
+/// \file test_stencil.cpp
+/// \brief CPM operators: exact for polynomials of degree <= 2 on regular, jittered and one-sided
+/// particle sets; measured convergence order on a smooth field (validation.md section 1).
+#include <cpm/wls/wls_stencil.hpp>
+#include <gtest/gtest.h>
+#include <cmath>
+#include <functional>
+#include <random>
+
+using namespace cpm;
+
+namespace {
+struct Cloud {
+  std::vector<Real> x, y;
+  std::size_t centre_begin, centre_end; ///< particles whose stencils are tested
+};
+
+/// Lattice on [0, n l0]^2 jittered by +-jitter l0; `one_sided` keeps only y <= y_centre rows (a surface).
+Cloud lattice(int n, Real l0, Real jitter, bool one_sided, unsigned seed = 1)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<Real> U(-jitter, jitter);
+  Cloud c;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= (one_sided ? n / 2 : n); ++j) c.x.push_back(i * l0 + U(rng) * l0), c.y.push_back(j * l0 + U(rng) * l0);
+  c.centre_begin = 0, c.centre_end = c.x.size();
+  return c;
+}
+
+struct Built {
+  neighbors::NeighborList nl;
+  wls::Stencils st;
+};
+
+Built build(const Cloud &c, Real l0, Real ratio, wls::Weight w = wls::Weight::mps)
+{
+  Built b;
+  b.nl.build(c.x, c.y, c.x.size(), c.x.size(), ratio * l0);
+  std::vector<std::uint8_t> active(b.nl.size(), 1), want(c.x.size(), 1);
+  b.st.build(c.x, c.y, b.nl, active, want, wls::WlsParams{w, ratio * l0, l0, 6, 1e-9});
+  return b;
+}
+
+bool interior(const Cloud &c, std::size_t i, Real lo, Real hi) { return c.x[i] > lo && c.x[i] < hi && c.y[i] > lo && c.y[i] < hi; }
+} // namespace
+
+class Polynomial : public ::testing::TestWithParam<std::tuple<double, bool, int>> {};
+
+TEST_P(Polynomial, ExactForQuadratics)
+{
+  const auto [jitter, one_sided, weight] = GetParam();
+  const Real l0 = 0.01;
+  Cloud c = lattice(12, l0, jitter, one_sided, 7);
+  Built b = build(c, l0, 2.6, weight ? wls::Weight::quartic : wls::Weight::mps);
+  // f = a + bx + cy + dx^2 + exy + fy^2 with random coefficients
+  const Real a = 0.3, bx = -1.2, cy = 0.7, d = 2.5, e = -1.5, f = 0.9;
+  std::vector<Real> field(c.x.size());
+  for (std::size_t i = 0; i < c.x.size(); ++i) field[i] = a + bx * c.x[i] + cy * c.y[i] + d * c.x[i] * c.x[i] + e * c.x[i] * c.y[i] + f * c.y[i] * c.y[i];
+  int tested = 0;
+  for (std::size_t i = 0; i < c.x.size(); ++i) {
+    // one-sided: the top row is the surface; its stencils see no particle above
+    const bool take = one_sided ? (c.x[i] > 0.03 && c.x[i] < 0.09 && c.y[i] > 0.045) : interior(c, i, 0.03, 0.09);
+    if (!take) continue;
+    ASSERT_EQ(b.st.order[i], wls::order_second) << "particle " << i;
+    Real gx, gy;
+    b.st.gradient(b.nl, field, i, &gx, &gy);
+    const Real lap = b.st.laplacian(b.nl, field, i);
+    EXPECT_NEAR(gx, bx + 2 * d * c.x[i] + e * c.y[i], 1e-9);
+    EXPECT_NEAR(gy, cy + e * c.x[i] + 2 * f * c.y[i], 1e-9);
+    EXPECT_NEAR(lap, 2 * d + 2 * f, 1e-6 * (2 * d + 2 * f));
+    ++tested;
+  }
+  EXPECT_GT(tested, 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sets, Polynomial,
+                         ::testing::Values(std::make_tuple(0.0, false, 0), std::make_tuple(0.3, false, 0), std::make_tuple(0.3, false, 1), std::make_tuple(0.0, true, 0),
+                                           std::make_tuple(0.3, true, 0), std::make_tuple(0.3, true, 1)));
+
+namespace {
+/// Max error of grad and Laplacian of sin(2x) cos(3y) on interior particles at spacing l0.
+/// RMS errors (max-norm errors are dominated by the single worst random neighbourhood).
+std::pair<Real, Real> smooth_error(Real l0, Real jitter, Real ratio = 3.1)
+{
+  const int n = (int)std::lround(1.0 / l0);
+  Cloud c = lattice(n, l0, jitter, false, 3);
+  Built b = build(c, l0, ratio);
+  std::vector<Real> f(c.x.size());
+  for (std::size_t i = 0; i < f.size(); ++i) f[i] = std::sin(2 * c.x[i]) * std::cos(3 * c.y[i]);
+  Real eg = 0, el = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!interior(c, i, 0.3, 0.7)) continue;
+    ++count;
+    Real gx, gy;
+    b.st.gradient(b.nl, f, i, &gx, &gy);
+    const Real lap = b.st.laplacian(b.nl, f, i);
+    const Real ex = 2 * std::cos(2 * c.x[i]) * std::cos(3 * c.y[i]), ey = -3 * std::sin(2 * c.x[i]) * std::sin(3 * c.y[i]);
+    eg += (gx - ex) * (gx - ex) + (gy - ey) * (gy - ey);
+    el += (lap + 13 * f[i]) * (lap + 13 * f[i]);
+  }
+  return {std::sqrt(eg / count), std::sqrt(el / count)};
+}
+} // namespace
+
+TEST(Convergence, SmoothFieldOrders)
+{
+  for (Real ratio : {2.6, 3.1})
+  for (Real jitter : {0.0, 0.3}) {
+    auto [g1, l1] = smooth_error(0.04, jitter, ratio);
+    auto [g2, l2] = smooth_error(0.02, jitter, ratio);
+    auto [g3, l3] = smooth_error(0.01, jitter, ratio);
+    // least-squares slope over the three spacings (log2 steps of 1)
+    const Real og = (std::log2(g1) - std::log2(g3)) / 2, ol = (std::log2(l1) - std::log2(l3)) / 2;
+    std::printf("r_d %.1f l0, jitter %.1f: RMS grad errors %.3e %.3e %.3e (order %.2f), lap errors %.3e %.3e %.3e (order %.2f)\n", ratio, jitter, g1, g2, g3, og, l1, l2,
+                l3, ol);
+    EXPECT_GT(og, 1.8) << "gradient order";
+    EXPECT_GT(ol, 0.9) << "Laplacian order";
+    EXPECT_LT(g3, g2);
+    EXPECT_LT(l3, l2);
+  }
+}
+
+TEST(Fallback, FewNeighboursGiveFirstOrderOrNone)
+{
+  // three collinear particles plus one off the line: too few for 2nd order, enough for a gradient
+  std::vector<Real> x{0, 0.01, 0.02, 0.01}, y{0, 0, 0, 0.01};
+  neighbors::NeighborList nl;
+  nl.build(x, y, 4, 4, 0.026);
+  std::vector<std::uint8_t> active(nl.size(), 1), want(4, 1);
+  wls::Stencils st;
+  st.build(x, y, nl, active, want, wls::WlsParams{wls::Weight::mps, 0.026, 0.01, 6, 1e-6});
+  EXPECT_EQ(st.n_second, 0u);
+  EXPECT_EQ(st.n_first + st.n_none, 4u);
+  // f = 3x - 2y: the first-order gradient is exact
+  std::vector<Real> f{0, 0.03, 0.06, 0.01};
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (st.order[i] != wls::order_first) continue;
+    Real gx, gy;
+    st.gradient(nl, f, i, &gx, &gy);
+    EXPECT_NEAR(gx, 3.0, 1e-9);
+    EXPECT_NEAR(gy, -2.0, 1e-9);
+  }
+  // an isolated particle has no stencil at all
+  std::vector<Real> x1{0, 1}, y1{0, 0};
+  nl.build(x1, y1, 2, 2, 0.026);
+  std::vector<std::uint8_t> a1(nl.size(), 1), w1(2, 1);
+  st.build(x1, y1, nl, a1, w1, wls::WlsParams{});
+  EXPECT_EQ(st.n_none, 2u);
+}
