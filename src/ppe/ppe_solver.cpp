@@ -29,6 +29,15 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
   PetscCall(KSPGetPC(m_ksp, &pc));
   PetscCall(PCSetType(pc, PCHYPRE));
   PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  // BoomerAMG defaults measured on the PPE (docs/performance.md): aggressive coarsening on the
+  // first level and a strong threshold of 0.5 cut PCSetUp 2.7x on a 1,600-row tank at the same
+  // iteration count. Set only where the user has not, so the options database still wins.
+  const char *defaults[][2] = {{"-ppe_pc_hypre_boomeramg_agg_nl", "1"}, {"-ppe_pc_hypre_boomeramg_strong_threshold", "0.5"}};
+  for (const auto &d : defaults) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, d[0], &set));
+    if (!set) PetscCall(PetscOptionsSetValue(nullptr, d[0], d[1]));
+  }
   PetscCall(KSPSetFromOptions(m_ksp));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

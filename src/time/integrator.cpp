@@ -220,19 +220,24 @@ void Integrator::pressure_source(Real dt)
     Real s = 0;
     if (src != Source::density) s = div / dt;
     if (src != Source::divergence) {
-      // number density at the predicted positions (the particles are at r* during the solve)
+      // number density at the predicted positions (the particles are at r* during the solve):
+      // the MPS weight within r_e, or the Wendland kernel over the stencil support r_d (the
+      // wall and two dummy layers cover it for every fluid row)
       Real n = 0;
+      bool truncated = false;
       for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
         const std::size_t j = m_nl[k];
         const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
         if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
         else if (r < re && r > 0) n += re / r - 1.0;
+        truncated |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < re);
       }
       const Real ratio = n / m_prm.n0;
       if (src == Source::density) {
         s = (1.0 - ratio) / dt2;
         m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
-      } else {
+      } else if (!truncated) {
+        // next to the free surface the sum is truncated by the missing air: no density term there
         s += m_prm.spec.density_weight * (1.0 - ratio) / dt2;
       }
     }
@@ -487,8 +492,11 @@ PetscErrorCode Integrator::choose_dt(StepContext &ctx) const
                               (double)ctx.t, (double)courant, (double)ts.cfl_max));
     }
   }
-  // never step past the end time
-  if (ctx.t + ctx.dt > ts.end) ctx.dt = std::max(ts.end - ctx.t, Real(0));
+  // Reach the end time exactly with steps of at least half the chosen dt: a sliver of a last step
+  // would scale the density term of the source by 1/dt^2 and spoil the final pressure.
+  const Real remaining = ts.end - ctx.t;
+  if (remaining <= 0) ctx.dt = 0;
+  else if (remaining < 2 * ctx.dt) ctx.dt = remaining / std::ceil(remaining / ctx.dt - 1e-9);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

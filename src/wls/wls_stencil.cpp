@@ -45,8 +45,11 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     if (count >= prm.min_neighbors && !first_only) {
       Eigen::LLT<Mat5> llt(M);
       if (llt.info() == Eigen::Success && llt.rcond() >= prm.rcond_min) {
-        const Mat5 C = llt.solve(Mat5::Identity());
-        const Vec5 cx = C.row(0).transpose(), cy = C.row(1).transpose(), cl = (C.row(2) + C.row(4)).transpose();
+        // C is symmetric: its rows 0, 1 and 2 + 4 are three solves, not a full inverse
+        Eigen::Matrix<Real, 5, 3> E = Eigen::Matrix<Real, 5, 3>::Zero();
+        E(0, 0) = 1, E(1, 1) = 1, E(2, 2) = 1, E(4, 2) = 1;
+        const Eigen::Matrix<Real, 5, 3> Cs = llt.solve(E);
+        const Vec5 cx = Cs.col(0), cy = Cs.col(1), cl = Cs.col(2);
         for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
           if (!active[k]) continue;
           const std::size_t j = nl[k];

@@ -1,0 +1,70 @@
+"""Hydrostatic tank at rest (validation.md section 2): 1 m x 0.5 m, run for 50 sqrt(H/g) = 11.3 s,
+from a perfect lattice and from one jittered by +-0.1 l0, at 1 and 2 ranks."""
+import math
+
+import pytest
+from conftest import run_case
+
+from cpmflume import load_run
+from cpmflume.validation import hydrostatic_error
+
+H, G = 0.5, 9.81
+T_END = 50 * math.sqrt(H / G)
+
+
+@pytest.fixture(scope="module", params=[(0.0, 1), (0.0, 2), (0.1, 1), (0.1, 2)], ids=["lattice-np1", "lattice-np2", "jitter-np1", "jitter-np2"])
+def tank(request, tmp_path_factory, exe):
+    jitter, ranks = request.param
+    out = tmp_path_factory.mktemp(f"hydro_{jitter}_{ranks}")
+    run_case("hydrostatic", out, ranks, {"resolution.l0": 0.02, "resolution.jitter": jitter, "time.end": T_END,
+                                         "output.snapshot_interval": 0, "output.timeseries_interval": 0.05})
+    run = load_run(str(out))
+    return jitter, run, hydrostatic_error(run.snapshot(-1)), hydrostatic_error(run.snapshot(0))
+
+
+def test_pressure_matches_hydrostatics(tank):
+    jitter, run, err, _ = tank
+    assert run.summary["status"] == "completed"
+    assert run.summary["t_end"] == pytest.approx(T_END, rel=1e-9)
+    assert err["error_interior"] < 0.01, err
+    assert err["error_with_walls"] < 0.02, err
+
+
+def test_nothing_lost_or_through_walls(tank):
+    _, run, err, _ = tank
+    s = run.summary
+    assert s["penetrations"] == 0 and s["removed_particles"] == 0
+    assert s["particles"]["fluid_final"] == s["particles"]["fluid"]
+    assert err["interior_flagged_surface"] == 0
+    vol = run.series["volume.volume"]
+    assert vol.min() == vol.max()
+
+
+def test_perfect_lattice_stays_still(tank):
+    jitter, run, err, first = tank
+    if jitter:
+        pytest.skip("the jittered tank is covered by test_jittered_tank_motion")
+    assert err["max_speed"] < 1e-3 * math.sqrt(G * H), err
+    assert abs(err["surface_level"] - first["surface_level"]) < 0.1 * 0.02
+
+
+def test_jittered_tank_motion(tank):
+    """Regression bounds measured for the default numerics (docs/validation.md): the particle-scale
+    surface waves that the jitter seeds stay bounded, and the surface stays within 0.2 l0."""
+    jitter, run, err, first = tank
+    if not jitter:
+        pytest.skip("lattice case")
+    assert err["max_speed"] < 0.2, err
+    assert abs(err["surface_level"] - first["surface_level"]) < 0.2 * 0.02, (err, first)
+    ke = run.series["energy.ke"]
+    n = len(ke)
+    assert ke[n // 2:].max() < 3 * max(ke[: n // 2].max(), 1e-12), "kinetic energy keeps growing"
+
+
+@pytest.mark.xfail(strict=True, reason="known limitation (docs/validation.md): from a +-0.1 l0 jitter the surface keeps particle-scale "
+                                      "waves of a few cm/s, above validation.md's max|v| < 1e-3 sqrt(gH)")
+def test_jittered_tank_meets_velocity_criterion(tank):
+    jitter, run, err, _ = tank
+    if not jitter:
+        raise AssertionError("only meaningful for the jittered tank")
+    assert err["max_speed"] < 1e-3 * math.sqrt(G * H)
