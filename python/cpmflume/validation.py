@@ -103,3 +103,30 @@ def sloshing_period(run: Run, probe: str, mean_level: float) -> Dict[str, float]
         ratio = c[2:] / c[:-2]
         decay = float(1 - np.median(ratio))
     return {"period": period, "crossings": float(len(crossings)), "decay_per_period": decay, "first_crest": crests[0] if crests else float("nan")}
+
+
+def period_from_energy(run: Run, column: str = "energy.ke") -> Dict[str, float]:
+    """Standing-wave period from the kinetic energy, which peaks twice per period: twice the mean
+    spacing of its local minima (parabola-refined), and the decay of its maxima per period."""
+    t, e = run.series["t"], run.series[column]
+    mins, maxs = [], []
+    for k in range(1, len(e) - 1):
+        for store, sign in ((mins, 1.0), (maxs, -1.0)):
+            if sign * e[k] < sign * e[k - 1] and sign * e[k] <= sign * e[k + 1]:
+                denom = e[k - 1] - 2 * e[k] + e[k + 1]
+                shift = 0.5 * (e[k - 1] - e[k + 1]) / denom if denom != 0 else 0.0
+                store.append((t[k] + shift * (t[k + 1] - t[k]), e[k]))
+    # keep only the deep minima and the high maxima (the sloshing beats, not sampling noise)
+    emax = float(np.max(e))
+    mins = [m for m in mins if m[1] < 0.2 * emax]
+    maxs = [m for m in maxs if m[1] > 0.5 * emax]
+    if len(mins) < 2:
+        return {"period": float("nan"), "minima": float(len(mins))}
+    tm = np.array([m[0] for m in mins])
+    period = 2 * float((tm[-1] - tm[0]) / (len(tm) - 1))
+    decay = float("nan")
+    if len(maxs) >= 3:
+        peaks = np.array([m[1] for m in maxs])
+        # KE ~ amplitude^2 and peaks twice per period: amplitude decay per period = 1 - (E_{k+2}/E_k)^(1/2)
+        decay = float(1 - np.median(np.sqrt(peaks[2:] / peaks[:-2])))
+    return {"period": period, "minima": float(len(mins)), "decay_per_period": decay}

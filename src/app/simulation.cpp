@@ -201,7 +201,11 @@ PetscErrorCode Simulation::run()
     PetscCall(m_integ.choose_dt(m_ctx));
     if (m_ctx.dt <= 1e-9 * m_spec.time.dt) break;
     long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
+    // PETSc's default handler ends every rank but 0 on a collective error; return instead, so all
+    // ranks write the failure summary and the last state together
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
     ierr = m_integ.step(m_ctx);
+    PetscCall(PetscPopErrorHandler());
     if (ierr) break;
     PetscCallMPI(MPI_Allreduce(&n_local, &n_global, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
     m_particle_steps += n_global;
@@ -226,7 +230,7 @@ PetscErrorCode Simulation::run()
     m_status = "completed";
   }
   // the final (or crash) state is always kept
-  PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
+  if (m_snapshots.last_step() != m_ctx.step) PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
   if (m_csv) std::fclose(m_csv), m_csv = nullptr;
   PetscCall(write_summary(wall));
   PetscFunctionReturn(PETSC_SUCCESS);

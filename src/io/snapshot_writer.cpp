@@ -81,6 +81,7 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   PetscCall(write_attr(file, "n_global", H5T_NATIVE_LLONG, &ng));
   CPM_CALL_HDF5(H5Fclose(file));
   m_entries.push_back({rel, t, ng});
+  m_last_step = step;
   PetscCall(write_xdmf(comm));
   PetscCall(PetscLogEventEnd(events::write, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

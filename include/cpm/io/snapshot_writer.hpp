@@ -19,6 +19,7 @@ public:
   /// \brief Write owned particles. Collective on comm.
   PetscErrorCode write(MPI_Comm comm, const particles::ParticleStore &ps, PetscInt step, Real t);
   std::size_t count() const { return m_entries.size(); }
+  PetscInt last_step() const { return m_last_step; }
 
 private:
   PetscErrorCode write_xdmf(MPI_Comm comm);
@@ -29,6 +30,7 @@ private:
   };
   std::string m_dir;
   std::vector<Entry> m_entries;
+  PetscInt m_last_step = -1;
 };
 
 } // namespace cpm::io

@@ -108,10 +108,13 @@ TEST(Ppe, SameActionOnOneAndAllRanks)
 
 TEST(Ppe, HydrostaticSolveFromRest)
 {
-  // A resting, perfect lattice: with the virtual wall predictor, one step's PPE gives rho g (h - y)
+  // A resting tank jittered by +-0.1 l0: with the virtual wall predictor, one step's PPE gives
+  // rho g (h - y). The divergence source isolates the PPE from the density term, which by design
+  // reacts to the jitter itself.
   auto spec = tank_case();
   time::Integrator integ;
   casefile::CaseSpec s = spec;
+  s.numerics.source = casefile::NumericsSpec::Source::divergence;
   ASSERT_EQ(make(PETSC_COMM_WORLD, integ, s), PETSC_SUCCESS);
   time::StepContext ctx;
   ctx.dt = 2e-3;
@@ -129,5 +132,5 @@ TEST(Ppe, HydrostaticSolveFromRest)
   MPI_Allreduce(MPI_IN_PLACE, &ref2, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   const double rel = std::sqrt(err2 / ref2);
   PetscPrintf(PETSC_COMM_WORLD, "hydrostatic first-step pressure error (jittered +-0.1 l0): %.3e\n", rel);
-  EXPECT_LT(rel, 0.05);
+  EXPECT_LT(rel, 0.01);
 }

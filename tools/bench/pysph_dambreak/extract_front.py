@@ -45,6 +45,11 @@ MM_Z = np.array([1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00,
 LEAD_T = (1.0, 1.5, 2.0, 2.5)
 
 
+# Outputs are cut at the first one whose max fluid speed exceeds 5 sqrt(2 g 2a)
+# (31 m/s; free-fall speed from the column top is 6.3 m/s, impact jets at
+# the right wall reach ~19 m/s): a numerical
+# blow-up, seen only in the dx=0.01 WCSPH run.
+VBLOWUP = 5.0 * np.sqrt(2 * G * 2 * A)
 NB_MIN, NB_R = 2, 2.5  # bulk front: >= NB_MIN neighbours within NB_R*dx
 
 
@@ -110,11 +115,17 @@ def analyse(run_dir):
     x_w, y_w = x_row + dx / 2, y_row + dx / 2
     rows = []
     t_all, xf_all = [], []
+    blowup_t = None
     for fn in files:
         d = load(fn)
         t = float(d['solver_data']['t'])
         f = d['arrays']['fluid']
         x, y = f.get('x'), f.get('y')
+        vmax = np.sqrt(f.get('u')**2 + f.get('v')**2).max()
+        if vmax > VBLOWUP:
+            # numerical blow-up: drop this and all later outputs
+            blowup_t = t
+            break
         x_front = x.max()
         band = x < x_w + 2 * dx
         H = (y[band].max() - y_w) / (2 * A) if band.any() else float('nan')
@@ -134,7 +145,9 @@ def analyse(run_dir):
                 h0=float(d0['arrays']['fluid'].h[0]),
                 m0=float(d0['arrays']['fluid'].m[0]),
                 n_boundary=int(len(bx)))
-    return dict(scheme=scheme, pysph_scheme=pysph_scheme, dx=dx, rows=rows, timing=timing, geom=geom,
+    completed = timing is not None
+    return dict(scheme=scheme, pysph_scheme=pysph_scheme, dx=dx, rows=rows,
+                completed=completed, blowup_t=blowup_t, t_last=t_all[-1], timing=timing, geom=geom,
                 t=np.array(t_all), x_front=np.array(xf_all), x_w=x_w)
 
 
@@ -184,6 +197,18 @@ def main():
               % (r['scheme'], r['dx'], r['rows'][0]['n_fluid'],
                  g['n_boundary'], g['h0'], g['m0'], g['x_row'], g['y_row'],
                  g['x_right_row'], *g['fluid_x0'], *g['fluid_y0'], g['x_w']))
+
+    for r in results:
+        if r['blowup_t'] is not None or not r['completed']:
+            print('\nWARNING: %s dx=%g %s; %s; data kept up to t=%.4f s '
+                  '(T=%.3f)' % (
+                      r['scheme'], r['dx'],
+                      'completed' if r['completed'] else
+                      'did NOT complete (no timing.json: crashed/killed)',
+                      'blow-up (max speed > %.1f m/s) first seen at t=%.4f s'
+                      % (VBLOWUP, r['blowup_t']) if r['blowup_t'] is not None
+                      else 'no blow-up detected',
+                      r['t_last'], r['t_last'] * np.sqrt(2 * G / A)))
 
     Tq = np.array(LEAD_T)
     print('\nSurge-front lead vs Martin & Moyce (1952), '

@@ -13,6 +13,8 @@
 #                sisph is also run a second time as "sisph-fixdt", see below)
 #   FINE_DXS     extra spacings run with wcsph only (default "0.01")
 #   SKIP_EXISTING=1  do not re-run a case whose timing.json exists
+#   OUT_DIR      where pysph_front*.csv, pysph_timing.csv and
+#                extract_output.txt go (default: this script's directory)
 #
 # Runs are sequential and serial (no --openmp): on the 2-core machine,
 # shared with other jobs, --openmp was slower (15.7 s vs 9.9 s for the same
@@ -23,9 +25,14 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 WORK="${PYSPH_WORK:-/work/pysph_work}"
 VENV="$WORK/venv"
 TF="${TF:-0.76}"
-DXS="${DXS:-0.03 0.02}"
-SCHEMES="${SCHEMES:-wcsph sisph iisph edac}"
-FINE_DXS="${FINE_DXS:-0.01}"   # wcsph only; set FINE_DXS= to skip
+DXS="${DXS-0.03 0.02}"
+SCHEMES="${SCHEMES-wcsph sisph iisph edac}"
+OUT_DIR="${OUT_DIR:-$HERE}"
+FINE_DXS="${FINE_DXS-0.01}"   # wcsph only; set FINE_DXS= to skip
+
+# Resolve the default python3 on PATH (a pyenv shim here) to the real
+# interpreter before HOME is changed below (pyenv may look under $HOME).
+BASE_PY="$(python3 -c 'import sys; print(sys.executable)')"
 
 mkdir -p "$WORK/home" "$WORK/runs"
 # PySPH/compyle compile the generated SPH kernels into ~/.pysph/source (and
@@ -35,7 +42,7 @@ export HOME="$WORK/home"
 # ---------------------------------------------------------------- install
 if ! "$VENV/bin/python" -c 'import pysph, sys; sys.exit(pysph.__version__ != "1.0b2")' 2>/dev/null; then
     # The default python3 on PATH (here pyenv's 3.11.7), not /usr/bin/python3.
-    python3 -m venv "$VENV"
+    "$BASE_PY" -m venv "$VENV"
     # pysph 1.0b2 builds from the sdist under PEP 517 build isolation, with
     # build requirements numpy>=2,<3 and Cython>=0.20, so nothing needs to be
     # pre-installed.  --no-cache-dir: never reuse a locally cached cyarray
@@ -80,14 +87,20 @@ run_one() {  # label scheme dx [extra pysph args...]
     rm -rf "$out"
     pf="$(pfreq "$scheme" "$dx")"
     echo "== $label: scheme=$scheme dx=$dx variant=$variant tf=$TF pfreq=$pf $* -> $out"
-    local t0 t1
+    local t0 t1 rc
     t0=$(date +%s.%N)
+    set +e
     "$PY" "$HERE/run_case.py" "$variant" --scheme "$scheme" --dx "$dx" \
         --tf "$TF" --pfreq "$pf" -d "$out" -q "$@" \
         > "$WORK/runs/${label}_dx${dx}.stdout" 2>&1
+    rc=$?
+    set -e
     t1=$(date +%s.%N)
-    "$PY" -c "print('   total process wall (incl. kernel compile): %.1f s' % ($t1 - $t0))"
-    echo "$label,$dx,$t0,$t1" >> "$WORK/runs/process_wall.csv"
+    "$PY" -c "print('   exit %d, total process wall (incl. kernel compile): %.1f s' % ($rc, $t1 - $t0))"
+    # A run that dies (e.g. the dx=0.01 WCSPH segfault after its blow-up at
+    # the left wall) is kept: the extractor uses its outputs up to the
+    # blow-up and reports it as incomplete.
+    echo "$label,$dx,$t0,$t1,$rc" >> "$WORK/runs/process_wall.csv"
 }
 
 for dx in $DXS; do
@@ -103,11 +116,17 @@ for dx in $DXS; do
         fi
     done
 done
-# One finer WCSPH run (about 6 min solve on this machine).
+# One finer WCSPH run.  Observed: at dx=0.01 the stock WCSPH set-up blows up
+# at the left wall near the column top (t ~ 0.38 s, T ~ 1.7; speeds reach
+# 90 m/s, dt collapses) and the process then segfaults at t ~ 0.41 s after
+# ~7 min; kept for the record, the extractor cuts its data at the blow-up.
 for dx in $FINE_DXS; do
     run_one wcsph wcsph "$dx"
 done
 
 # ---------------------------------------------------------------- extract
-"$PY" "$HERE/extract_front.py" --out "$HERE/pysph_front.csv" \
-    --timing-out "$HERE/pysph_timing.csv" "${RUNDIRS[@]}"
+if [ "${#RUNDIRS[@]}" -gt 0 ]; then
+    "$PY" "$HERE/extract_front.py" --out "$OUT_DIR/pysph_front.csv" \
+        --timing-out "$OUT_DIR/pysph_timing.csv" "${RUNDIRS[@]}" \
+        | tee "$OUT_DIR/extract_output.txt"
+fi

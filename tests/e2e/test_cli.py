@@ -1,0 +1,71 @@
+"""The executable's contract: outputs, overrides, help, bad input (no output written), exit codes."""
+import json
+import subprocess
+
+import pytest
+import yaml
+from conftest import ENV, EXE, ROOT, run_case
+
+from cpmflume import load_run
+
+
+def test_outputs_and_overrides(tmp_path, exe):
+    out = tmp_path / "run"
+    run_case("hydrostatic", out, 2, {"resolution.l0": 0.05, "time.end": 0.05, "numerics.weight": "quartic"})
+    resolved = yaml.safe_load((out / "resolved_case.yaml").read_text())
+    assert resolved["resolution"]["l0"] == 0.05 and resolved["numerics"]["weight"] == "quartic"
+    assert resolved["time"]["end"] == 0.05
+    run = load_run(str(out))
+    s = run.summary
+    for key in ("case", "version", "git_sha", "ranks", "particles", "steps", "t_end", "wall_time_s", "particle_steps_per_s", "ppe",
+                "phases_s", "removed_particles", "status", "results"):
+        assert key in s, key
+    assert s["ranks"] == 2 and s["status"] == "completed" and s["t_end"] == pytest.approx(0.05)
+    assert {"t", "pbottom.p", "energy.ke", "level.h", "volume.volume"} <= set(run.series)
+    assert "pbottom.p_max" in s["results"]
+    assert (out / "snapshots.xmf").exists() and len(run.snapshot_files()) == 2
+    snap = run.snapshot(-1)
+    assert len(snap.gid) == sum(s["particles"][k] for k in ("fluid", "wall", "dummy"))
+    assert sorted(snap.gid) == list(range(len(snap.gid))), "every particle exactly once"
+    assert set(snap.owner_rank) == {0, 1}
+    # the resolved case runs again as it is
+    again = tmp_path / "again"
+    proc = subprocess.run(["mpirun", "-n", "1", str(EXE), "-case", str(out / "resolved_case.yaml"), "-out", str(again), "-set", "output.monitor_every=0"],
+                          env=ENV, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((again / "summary.json").read_text())["steps"] == s["steps"]
+
+
+def test_bad_override_is_refused_before_output(tmp_path, exe):
+    out = tmp_path / "never"
+    proc = run_case("hydrostatic", out, 1, {"time.ende": 2}, check=False)
+    assert proc.returncode == 1
+    assert "time.ende: unknown key" in proc.stderr
+    assert not out.exists()
+
+
+def test_help_lists_application_options(exe):
+    proc = subprocess.run([str(EXE), "-help"], env=ENV, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0
+    for opt in ("-case", "-out", "-set", "-cpm_max_steps"):
+        assert opt in proc.stdout, opt
+
+
+def test_too_many_ranks_for_the_slabs(tmp_path, exe):
+    """A slab narrower than the halo is refused collectively, with a message, on every rank."""
+    out = tmp_path / "thin"
+    proc = run_case("hydrostatic", out, 3, {"resolution.l0": 0.1, "time.end": 0.1}, check=False)
+    assert proc.returncode != 0
+    assert "narrower than the halo width" in proc.stdout + proc.stderr
+
+
+def test_numerical_failure_is_reported(tmp_path, exe):
+    """A PPE that cannot converge stops the run with status failed, the cause, and the last state."""
+    out = tmp_path / "fail"
+    proc = run_case("dam_break", out, 2, {"resolution.l0": 0.05, "time.end": 0.1}, extra=["-ppe_ksp_max_it", "1", "-ppe_ksp_rtol", "1e-14"], check=False)
+    assert proc.returncode == 2
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed"
+    assert "PPE solve failed" in s["failure"] or "not converged" in s["failure"], s["failure"]
+    run = load_run(str(out))
+    assert run.snapshot(-1).step == s["steps"], "the state at the failure is kept"
