@@ -198,15 +198,14 @@ PetscErrorCode Simulation::run()
   PetscCall(sample_and_write(true));
   PetscErrorCode ierr = PETSC_SUCCESS;
   while (m_ctx.t < m_spec.time.end * (1 - 1e-12) && (m_max_steps < 0 || m_ctx.step < m_max_steps)) {
-    PetscCall(m_integ.choose_dt(m_ctx));
-    if (m_ctx.dt <= 1e-9 * m_spec.time.dt) break;
     long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
     // PETSc's default handler ends every rank but 0 on a collective error; return instead, so all
     // ranks write the failure summary and the last state together
     PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
-    ierr = m_integ.step(m_ctx);
+    ierr = m_integ.choose_dt(m_ctx);
+    if (!ierr && m_ctx.dt > 0) ierr = m_integ.step(m_ctx);
     PetscCall(PetscPopErrorHandler());
-    if (ierr) break;
+    if (ierr || m_ctx.dt <= 0) break;
     PetscCallMPI(MPI_Allreduce(&n_local, &n_global, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
     m_particle_steps += n_global;
     m_ppe_its_total += m_ctx.ppe.iterations;

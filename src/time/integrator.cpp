@@ -237,7 +237,10 @@ void Integrator::pressure_source(Real dt)
         s = (1.0 - ratio) / dt2;
         m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
       } else if (!truncated) {
-        // next to the free surface the sum is truncated by the missing air: no density term there
+        // Next to the free surface the sum is truncated by the missing air: no density term there.
+        // Per step (1/dt^2), as in the Khayyer-Gotoh family: it damps the per-step growth of
+        // the approximate projection, which a relaxation over a fixed time does not (at
+        // dt = 1e-3 the sloshing tank grew noisy either way; docs/validation.md).
         s += m_prm.spec.density_weight * (1.0 - ratio) / dt2;
       }
     }
@@ -480,6 +483,20 @@ PetscErrorCode Integrator::choose_dt(StepContext &ctx) const
   const Real courant = ctx.v_max * ts.dt / m_prm.l0;
   if (ts.mode == casefile::TimeSpec::Mode::adaptive) {
     ctx.dt = ctx.v_max > 0 ? std::min(ts.dt, ts.cfl * m_prm.l0 / ctx.v_max) : ts.dt;
+    if (ctx.dt < 1e-3 * ts.dt) {
+      // a blow-up shows as a collapsing step; name the fastest particle
+      const ParticleStore &ps = particles;
+      std::ostringstream msg;
+      bool mine = false;
+      for (std::size_t i = 0; i < ps.n_owned && !mine; ++i)
+        if (is_fluid(ps, i) && std::hypot(ps.u[i], ps.v[i]) >= ctx.v_max) {
+          mine = true;
+          msg << "time step collapsed at step " << ctx.step << ", t = " << ctx.t << ": dt = " << ctx.dt << " < 1e-3 time.dt, |v| = " << ctx.v_max
+              << " m/s at particle " << ps.gid[i] << " (x = " << ps.x[i] << ", y = " << ps.y[i] << "): the flow has blown up";
+        }
+      PetscCall(collective_check(m_comm, mine, msg.str(), PETSC_ERR_CONV_FAILED));
+      SETERRQ(m_comm, PETSC_ERR_CONV_FAILED, "time step collapsed at step %" PetscInt_FMT ", t = %g: dt = %g", ctx.step, (double)ctx.t, (double)ctx.dt);
+    }
   } else {
     ctx.dt = ts.dt;
     if (courant > ts.cfl_max) {

@@ -69,3 +69,26 @@ def test_numerical_failure_is_reported(tmp_path, exe):
     assert "PPE solve failed" in s["failure"] or "not converged" in s["failure"], s["failure"]
     run = load_run(str(out))
     assert run.snapshot(-1).step == s["steps"], "the state at the failure is kept"
+
+
+def test_petsc_option_precedence(tmp_path, exe):
+    """Code default < the case's petsc: block < the command line."""
+    def ksp_type(sets, extra):
+        proc = run_case("hydrostatic", tmp_path / "prec", 1, dict({"resolution.l0": 0.05}, **sets),
+                        extra=["-cpm_max_steps", "1", "-ppe_ksp_view"] + extra)
+        line = next(l for l in proc.stdout.splitlines() if l.strip().startswith("KSP Object: (ppe_)"))
+        return proc.stdout.split(line, 1)[1].splitlines()[1].strip()
+    assert ksp_type({}, []) == "type: gmres"
+    assert ksp_type({"petsc.ppe.ksp_type": "bcgs"}, []) == "type: bcgs"
+    assert ksp_type({"petsc.ppe.ksp_type": "bcgs"}, ["-ppe_ksp_type", "fgmres"]) == "type: fgmres"
+
+
+def test_fixed_dt_above_the_cfl_bound_is_reported_or_refused(tmp_path, exe):
+    sets = {"resolution.l0": 0.05, "time.end": 0.3, "time.mode": "fixed", "time.dt": 0.01}
+    proc = run_case("dam_break", tmp_path / "warn", 1, sets)
+    s = json.loads((tmp_path / "warn" / "summary.json").read_text())
+    assert "CFL bound breached" in proc.stdout and s["cfl_breaches"] > 0
+    proc = run_case("dam_break", tmp_path / "stop", 1, dict(sets, **{"time.on_cfl_breach": "stop"}), check=False)
+    assert proc.returncode == 2
+    s = json.loads((tmp_path / "stop" / "summary.json").read_text())
+    assert s["status"] == "failed" and "CFL bound breached" in s["failure"]
