@@ -63,12 +63,6 @@ void WallState::stencil_mask(const particles::ParticleStore &ps, const neighbors
   }
 }
 
-void WallState::dummy_velocity(const particles::ParticleStore &ps, std::vector<Real> &u, std::vector<Real> &v) const
-{
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if ((Kind)ps.kind[i] == Kind::dummy && wall_of[i] >= 0) u[i] = u[wall_of[i]], v[i] = v[wall_of[i]];
-}
-
 void WallState::dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const
 {
   for (std::size_t i = 0; i < ps.size(); ++i) {

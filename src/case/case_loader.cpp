@@ -631,7 +631,7 @@ const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
                                             "source", "density_weight", "artificial_viscosity", "dry_wall_surface", "min_neighbors",
                                             "rcond_min", "shifting", "collision", "on_penetration", "wall_row",
-                                            "wall_divergence", "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
+                                            "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
 const std::vector<std::string> kShifting = {"enabled", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every"};
@@ -1220,7 +1220,6 @@ private:
     }
     opt_enum(f, "on_penetration", &m.on_penetration, {"stop", "reflect"});
     opt_enum(f, "wall_row", &m.wall_row, {"laplacian", "extrapolation"});
-    opt_enum(f, "wall_divergence", &m.wall_divergence, {"noslip", "slip"});
     opt_bool(f, "clamp_negative_pressure", &m.clamp_negative_pressure);
     opt_enum(f, "wall_wet", &m.wall_wet, {"arc", "proximity"});
     opt_enum(f, "surface_gradient", &m.surface_gradient, {"second", "first"});
@@ -1653,7 +1652,6 @@ std::string to_yaml(const CaseSpec &s) {
     o << "    restitution: " << num_text(m.collision.restitution) << "\n";
     o << "  on_penetration: " << ename(m.on_penetration, {"stop", "reflect"}) << "\n";
     o << "  wall_row: " << ename(m.wall_row, {"laplacian", "extrapolation"}) << "\n";
-    o << "  wall_divergence: " << ename(m.wall_divergence, {"noslip", "slip"}) << "\n";
     o << "  clamp_negative_pressure: " << b2s(m.clamp_negative_pressure) << "\n";
     o << "  wall_wet: " << ename(m.wall_wet, {"arc", "proximity"}) << "\n";
     o << "  surface_gradient: " << ename(m.surface_gradient, {"second", "first"}) << "\n";

@@ -51,7 +51,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       }
       case ProbeSpec::Type::pressure: {
         // Shepard average over fluid and wet wall particles within 2 l0 (MPS weight)
-        if (kind == Kind::dummy || ps.free_surface[i] * (kind == Kind::wall)) break;
+        if (kind == Kind::dummy || (kind == Kind::wall && ps.free_surface[i])) break; // dry walls are air
         const Real r = std::hypot(ps.x[i] - p.point[0], ps.y[i] - p.point[1]), re = 2 * m_l0;
         if (r >= re) break;
         const Real w = re / std::max(r, 0.05 * m_l0) - 1.0;

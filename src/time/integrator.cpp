@@ -170,37 +170,6 @@ void Integrator::predictor(Real dt)
   }
 }
 
-void Integrator::wall_velocity(Real dt)
-{
-  // The velocity that wall particles carry into div v*: the wall's own normal motion plus the
-  // virtual gravity step (method.md section 9, fix 1), and the tangential velocity of the fluid
-  // next to it. With the no-slip value instead, fluid sliding along a wall shows a spurious
-  // divergence wherever the wetted stencil is one-sided (the contact line of a draining column
-  // took 14 kPa at a point where 1.5 kPa is hydrostatic, and ejected particles). No slip still
-  // holds in the viscous term, which uses the particles' real velocity.
-  ParticleStore &ps = particles;
-  const Real rd = m_prm.r_d;
-  for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if ((Kind)ps.kind[i] != Kind::wall || ps.free_surface[i]) continue;
-    Real su = 0, sv = 0, sw = 0;
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-      const std::size_t j = m_nl[k];
-      if (!is_fluid(ps, j)) continue;
-      const Real w = wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), rd);
-      su += w * m_us[j], sv += w * m_vs[j], sw += w;
-    }
-    const Real nx = ps.nx[i], ny = ps.ny[i];
-    const Real own_n = (ps.u[i] + m_prm.gx * dt) * nx + (ps.v[i] + m_prm.gy * dt) * ny;
-    Real fu = 0, fv = 0;
-    if (sw > 0) {
-      fu = su / sw, fv = sv / sw;
-      const Real fn = fu * nx + fv * ny;
-      fu -= fn * nx, fv -= fn * ny;
-    }
-    m_us[i] = fu + own_n * nx, m_vs[i] = fv + own_n * ny;
-  }
-}
-
 void Integrator::pressure_source(Real dt)
 {
   ParticleStore &ps = particles;
@@ -424,11 +393,6 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(PetscLogEventBegin(events::predictor, 0, 0, 0, 0));
   predictor(dt);
   PetscCall(m_halo.update({&m_us, &m_vs}));
-  if (m_prm.spec.wall_divergence == casefile::NumericsSpec::WallDivergence::slip) {
-    wall_velocity(dt);
-    PetscCall(m_halo.update({&m_us, &m_vs}));
-    m_walls.dummy_velocity(ps, m_us, m_vs);
-  }
   pressure_source(dt);
   PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
 

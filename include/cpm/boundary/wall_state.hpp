@@ -34,8 +34,6 @@ public:
   /// \brief Which CSR entries enter the stencils, and which owned particles need one (2: first order).
   void stencil_mask(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, std::vector<std::uint8_t> &active,
                     std::vector<std::uint8_t> &want) const;
-  /// \brief A dummy moves with its wall particle: copy the wall's (u, v) to every local dummy.
-  void dummy_velocity(const particles::ParticleStore &ps, std::vector<Real> &u, std::vector<Real> &v) const;
   /// \brief p of every local dummy from its wall particle (dry: 0 and unused).
   void dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const;
 

@@ -90,9 +90,6 @@ struct NumericsSpec {
   /// PPE row of a wet wall particle: the CPM Laplacian (the paper), or extrapolation from the
   /// fluid with the hydrostatic Neumann term (Adami et al. 2012 style).
   enum class WallRow { laplacian, extrapolation } wall_row = WallRow::extrapolation;
-  /// Wall velocity in div v*: no-slip (the wall's own, plus the virtual g dt), or slip (the
-  /// tangential velocity of the adjacent fluid plus the wall's own normal motion and g dt).
-  enum class WallDivergence { noslip, slip } wall_divergence = WallDivergence::noslip;
   /// Wet test of wall particles: the arc test on the inward half circle (method.md section 9), or
   /// proximity (at least wall_min_fluid fluid particles within 2R in front of the wall).
   enum class WallWet { arc, proximity } wall_wet = WallWet::proximity;

@@ -69,7 +69,6 @@ private:
   PetscErrorCode build_geometry(StepContext *ctx);
   PetscErrorCode remove_escaped(StepContext &ctx);
   void predictor(Real dt);
-  void wall_velocity(Real dt);
   ppe::WallRowMode wall_row_mode() const;
   void pressure_source(Real dt);
   void corrector(Real dt);
