@@ -6,12 +6,12 @@ from cpmflume import load_run
 from cpmflume.validation import period_from_energy, sloshing_theory
 
 
-@pytest.fixture(scope="module")
-def slosh(tmp_path_factory, exe):
-    out = tmp_path_factory.mktemp("slosh")
+@pytest.fixture(scope="module", params=[1, 2], ids=["np1", "np2"])
+def slosh(request, tmp_path_factory, exe):
+    out = tmp_path_factory.mktemp(f"slosh_{request.param}")
     # at l0 = 0.01: the wave sees a tank about l0 shorter than the wall-particle lines (the first
     # fluid particle sits l0 from each wall), so the period error is first order in l0 (-1.2% at 0.02)
-    run_case("sloshing", out, 2, {"resolution.l0": 0.01, "time.end": 3.6, "output.snapshot_interval": 0, "output.timeseries_interval": 0.005})
+    run_case("sloshing", out, request.param, {"resolution.l0": 0.01, "time.end": 3.6, "output.snapshot_interval": 0, "output.timeseries_interval": 0.005})
     return load_run(str(out))
 
 
