@@ -2,6 +2,7 @@
 /// \brief Case reading and broadcast, particle creation and distribution, the time loop, outputs.
 #include <cpm/app/simulation.hpp>
 #include <cpm/case/case_loader.hpp>
+#include <cpm/core/error.hpp>
 #include <cpm/core/events.hpp>
 #include <cpm/core/version.hpp>
 #include <cpm/geometry/particle_generation.hpp>
@@ -142,11 +143,13 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   PetscCall(PetscLogStagePop());
   if (m_rank == 0) {
     m_csv = std::fopen((m_out + "/timeseries.csv").c_str(), "w");
-    PetscCheck(m_csv, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot write %s/timeseries.csv", m_out.c_str());
-    std::fprintf(m_csv, "t,step,dt,ppe_iterations");
-    for (const auto &n : m_probes.names()) std::fprintf(m_csv, ",%s", n.c_str());
-    std::fprintf(m_csv, "\n");
+    if (m_csv) {
+      std::fprintf(m_csv, "t,step,dt,ppe_iterations");
+      for (const auto &n : m_probes.names()) std::fprintf(m_csv, ",%s", n.c_str());
+      std::fprintf(m_csv, "\n");
+    }
   }
+  PetscCall(collective_check(m_comm, m_rank == 0 && !m_csv, "cannot write " + m_out + "/timeseries.csv", PETSC_ERR_FILE_OPEN));
   PetscCall(PetscPrintf(m_comm, "cpm-petsc %s (%s): case %s on %d rank(s): %lld fluid, %lld wall, %lld dummy particles, l0 = %g, output in %s\n", version_string,
                         git_sha, m_spec.name.c_str(), m_size, m_counts[0], m_counts[1], m_counts[2], (double)m_spec.resolution.l0, m_out.c_str()));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -205,6 +208,20 @@ PetscErrorCode Simulation::run()
     ierr = m_integ.choose_dt(m_ctx);
     if (!ierr && m_ctx.dt > 0) ierr = m_integ.step(m_ctx);
     PetscCall(PetscPopErrorHandler());
+    // Our checks fail on all ranks together; anything else (an allocation, a library) may fail
+    // on one rank only, and then the ranks cannot meet in the same collectives again.
+    PetscErrorCode any = ierr;
+    PetscCallMPI(MPI_Allreduce(&ierr, &any, 1, MPI_INT, MPI_MAX, m_comm));
+    if (any && !ierr) ierr = any;
+    if (any) {
+      PetscMPIInt all_failed = 0, failed = ierr ? 1 : 0;
+      PetscCallMPI(MPI_Allreduce(&failed, &all_failed, 1, MPI_INT, MPI_MIN, m_comm));
+      if (!all_failed) {
+        PetscCall(PetscPrintf(PETSC_COMM_SELF, "cpm_petsc: rank %d failed alone at step %" PetscInt_FMT "; aborting the job\n", m_rank, m_ctx.step));
+        PetscCallMPI(MPI_Abort(m_comm, 3));
+      }
+      m_integ.abandon_step();
+    }
     if (ierr || m_ctx.dt <= 0) break;
     PetscCallMPI(MPI_Allreduce(&n_local, &n_global, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
     m_particle_steps += n_global;
@@ -273,7 +290,14 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   long long n_now[3] = {0, 0, 0};
   for (std::size_t i = 0; i < m_integ.particles.n_owned; ++i) ++n_now[(int)m_integ.particles.kind[i]];
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, n_now, 3, MPI_LONG_LONG, MPI_SUM, m_comm));
-  if (m_rank != 0) PetscFunctionReturn(PETSC_SUCCESS);
+  bool written = true;
+  if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), ppe_solve_time, rss_sum, n_now);
+  PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool Simulation::write_summary_file(double wall_s, const std::string &phases, double ppe_solve_time, double rss_sum, const long long n_now[3])
+{
   const long long steps = m_ctx.step;
   std::ostringstream js;
   js << "{\n  \"case\": \"" << json_escape(m_spec.name) << "\",\n  \"case_file\": \"" << json_escape(m_spec.source_file) << "\",\n";
@@ -286,7 +310,7 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0) << "},\n";
-  js << "  \"phases_s\": {" << ph.str() << "},\n";
+  js << "  \"phases_s\": {" << phases << "},\n";
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
@@ -304,12 +328,14 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   {
     std::ofstream f(tmp);
     f << js.str();
-    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", tmp.c_str());
+    if (!f.good()) return false;
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return false;
   std::printf("results: steps %lld, t_end %.4g s, wall %.2f s, %.3g particle-steps/s per core, PPE mean %.1f its, status %s\n", steps, (double)m_ctx.t, wall_s,
               wall_s > 0 ? m_particle_steps / wall_s / m_size : 0.0, steps ? (double)m_ppe_its_total / steps : 0.0, m_status.c_str());
-  PetscFunctionReturn(PETSC_SUCCESS);
+  return true;
 }
 
 } // namespace cpm::app

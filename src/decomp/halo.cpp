@@ -10,14 +10,17 @@ using particles::ParticleRecord;
 using particles::ParticleStore;
 
 namespace {
-MPI_Datatype record_type()
+/// The packed particle record as an MPI type, created once (it lives until MPI_Finalize).
+PetscErrorCode record_type(MPI_Datatype *type)
 {
   static MPI_Datatype t = MPI_DATATYPE_NULL;
+  PetscFunctionBeginUser;
   if (t == MPI_DATATYPE_NULL) {
-    MPI_Type_contiguous((int)sizeof(ParticleRecord), MPI_BYTE, &t);
-    MPI_Type_commit(&t);
+    PetscCallMPI(MPI_Type_contiguous((int)sizeof(ParticleRecord), MPI_BYTE, &t));
+    PetscCallMPI(MPI_Type_commit(&t));
   }
-  return t;
+  *type = t;
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
 
@@ -48,7 +51,9 @@ PetscErrorCode migrate(MPI_Comm comm, const SlabPartition &slabs, ParticleStore 
   std::vector<std::uint8_t> keep(ps.n_owned, 1);
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (dest[i] != rank) sendbuf[fill[dest[i]]++] = ps.record(i), keep[i] = 0;
-  PetscCallMPI(MPI_Alltoallv(sendbuf.data(), send_count.data(), sdispl.data(), record_type(), recvbuf.data(), recv_count.data(), rdispl.data(), record_type(), comm));
+  MPI_Datatype rec;
+  PetscCall(record_type(&rec));
+  PetscCallMPI(MPI_Alltoallv(sendbuf.data(), send_count.data(), sdispl.data(), rec, recvbuf.data(), recv_count.data(), rdispl.data(), rec, comm));
   ps.compact_owned(keep);
   for (const auto &r : recvbuf) ps.push_back(r);
   PetscCall(PetscLogEventEnd(events::migrate, 0, 0, 0, 0));
@@ -82,14 +87,16 @@ PetscErrorCode Halo::build(MPI_Comm comm, const SlabPartition &slabs, Real width
     }
   PetscCallMPI(MPI_Waitall(nreq, req, MPI_STATUSES_IGNORE));
   std::vector<ParticleRecord> out[2], in[2];
+  MPI_Datatype rec;
+  PetscCall(record_type(&rec));
   nreq = 0;
   for (int s = 0; s < 2; ++s) {
     if (m_nbr[s] < 0) continue;
     out[s].resize(nsend[s]);
     in[s].resize(nrecv[s]);
     for (int k = 0; k < nsend[s]; ++k) out[s][k] = ps.record(m_export[s][k]);
-    PetscCallMPI(MPI_Irecv(in[s].data(), nrecv[s], record_type(), m_nbr[s], 12, comm, &req[nreq++]));
-    PetscCallMPI(MPI_Isend(out[s].data(), nsend[s], record_type(), m_nbr[s], 12, comm, &req[nreq++]));
+    PetscCallMPI(MPI_Irecv(in[s].data(), nrecv[s], rec, m_nbr[s], 12, comm, &req[nreq++]));
+    PetscCallMPI(MPI_Isend(out[s].data(), nsend[s], rec, m_nbr[s], 12, comm, &req[nreq++]));
   }
   PetscCallMPI(MPI_Waitall(nreq, req, MPI_STATUSES_IGNORE));
   const std::size_t n_owned = ps.n_owned;

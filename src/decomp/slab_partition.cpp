@@ -47,6 +47,7 @@ PetscErrorCode SlabPartition::rebalance(MPI_Comm comm, const std::vector<Real> &
   for (Real xv : x_owned) lo = std::min(lo, xv), hi = std::max(hi, xv);
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPIU_REAL, MPI_MIN, comm));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPIU_REAL, MPI_MAX, comm));
+  PetscCheck(hi >= lo, comm, PETSC_ERR_ARG_WRONGSTATE, "cannot rebalance slabs: no particles on any rank");
   const std::size_t nbins = std::max<std::size_t>(1, (std::size_t)std::ceil((hi - lo) / resolution) + 1);
   std::vector<Real> hist(nbins, 0.0), centres(nbins);
   for (std::size_t k = 0; k < x_owned.size(); ++k) hist[std::min(nbins - 1, (std::size_t)((x_owned[k] - lo) / resolution))] += weight_owned[k];

@@ -92,9 +92,9 @@ PetscErrorCode SnapshotWriter::write_xdmf(MPI_Comm comm)
   PetscMPIInt rank;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank != 0) PetscFunctionReturn(PETSC_SUCCESS);
   const std::string path = m_dir + "/snapshots.xmf", tmp = path + ".tmp";
-  {
+  bool ok = true;
+  if (rank == 0) {
     std::ofstream f(tmp);
     f << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (const auto &e : m_entries) {
@@ -115,9 +115,11 @@ PetscErrorCode SnapshotWriter::write_xdmf(MPI_Comm comm)
       f << "</Grid>\n";
     }
     f << "</Grid>\n</Domain>\n</Xdmf>\n";
-    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", tmp.c_str());
+    f.close();
+    ok = f.good() && std::rename(tmp.c_str(), path.c_str()) == 0;
   }
-  PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp.c_str());
+  // rank 0 alone writes, but every rank must learn of a failure, or the others would go on alone
+  PetscCall(collective_check(comm, !ok, "cannot write " + path, PETSC_ERR_FILE_WRITE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -38,8 +38,9 @@ PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, 
   m_prm.gx = spec.fluid.gravity[0], m_prm.gy = spec.fluid.gravity[1];
   m_prm.r_d = spec.numerics.support_ratio * l0;
   m_prm.r_e = spec.numerics.density_ratio * l0;
-  // a dummy inside a stencil must find its wall particle (up to 2 sqrt(2) l0 away) locally
-  m_prm.halo_width = m_prm.r_d + 3.0 * l0;
+  // a dummy inside a stencil must find its wall particle (up to 2 sqrt(2) l0 away) locally, and
+  // the particles move by up to v dt (< l0 unless the CFL bound is breached) to r* afterwards
+  m_prm.halo_width = m_prm.r_d + 3.0 * l0 + l0; // + l0: the move to r* happens after the halo is chosen
   m_wendland = spec.numerics.density_kernel == casefile::NumericsSpec::DensityKernel::wendland;
   m_prm.n0 = m_wendland ? geometry::lattice_wendland_density(l0, 0.5 * m_prm.r_d) : geometry::lattice_number_density(l0, m_prm.r_e);
   m_segments = geometry::wall_segments(spec.geometry);
@@ -388,6 +389,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     ps.x[i] += ((fluid ? ps.u[i] : 0) + m_prm.gx * dt) * dt;
     ps.y[i] += ((fluid ? ps.v[i] : 0) + m_prm.gy * dt) * dt;
   }
+  m_mid_step = true;
   PetscCall(build_geometry(&ctx));
 
   PetscCall(PetscLogEventBegin(events::predictor, 0, 0, 0, 0));
@@ -421,6 +423,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   // r^{k+1} = r^k + (v^k + v^{k+1}) dt / 2, from r^k (not r*); solids return to where they are
   std::copy(m_x0.begin(), m_x0.end(), ps.x.begin());
   std::copy(m_y0.begin(), m_y0.end(), ps.y.begin());
+  m_mid_step = false;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
   if (m_prm.spec.shifting.enabled) {
@@ -438,6 +441,15 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   ctx.t += dt;
   ++ctx.step;
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void Integrator::abandon_step()
+{
+  // a step that failed after the move to r* leaves the particles there: put them back at r^k
+  if (!m_mid_step) return;
+  std::copy(m_x0.begin(), m_x0.end(), particles.x.begin());
+  std::copy(m_y0.begin(), m_y0.end(), particles.y.begin());
+  m_mid_step = false;
 }
 
 PetscErrorCode Integrator::choose_dt(StepContext &ctx) const

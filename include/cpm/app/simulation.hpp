@@ -36,6 +36,8 @@ private:
   PetscErrorCode sample_and_write(bool force_snapshot);
   PetscErrorCode monitor(double wall_start);
   PetscErrorCode write_summary(double wall_s);
+  /// Rank 0 only; false if the file could not be written.
+  bool write_summary_file(double wall_s, const std::string &phases, double ppe_solve_time, double rss_sum, const long long n_now[3]);
 
   MPI_Comm m_comm = PETSC_COMM_WORLD;
   PetscMPIInt m_rank = 0, m_size = 1;

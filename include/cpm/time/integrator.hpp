@@ -52,6 +52,9 @@ public:
   PetscErrorCode refresh_geometry();
   /// \brief The next dt from ctx.v_max and the case's time control. Collective (same result everywhere).
   PetscErrorCode choose_dt(StepContext &ctx) const;
+  /// \brief After a failed step: put the particles back at the start-of-step positions, so the
+  /// crash state is a real state. Not collective.
+  void abandon_step();
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }
@@ -89,6 +92,7 @@ private:
   std::vector<geometry::Segment> m_segments;
   Real m_dom_lo[2] = {0, 0}, m_dom_hi[2] = {0, 0};
   bool m_wendland = false;
+  bool m_mid_step = false; ///< particles are at r*, m_x0/m_y0 hold r^k
   // per-step scratch, kept to avoid allocation
   std::vector<std::uint8_t> m_active, m_want, m_keep;
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
