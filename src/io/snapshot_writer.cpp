@@ -10,34 +10,56 @@
 namespace cpm::io {
 
 namespace {
-template <class T>
-PetscErrorCode write_dataset(hid_t file, const char *name, hid_t type, const std::vector<T> &data, int ncomp, long long n_global, long long offset)
+/// An HDF5 identifier closed by its own close function when it goes out of scope, so that no
+/// error path leaks it.
+class H5Id {
+public:
+  H5Id(hid_t id, herr_t (*close)(hid_t)) : m_id(id), m_close(close) {}
+  H5Id(const H5Id &) = delete;
+  H5Id &operator=(const H5Id &) = delete;
+  ~H5Id()
+  {
+    if (m_id >= 0) (void)m_close(m_id);
+  }
+  operator hid_t() const { return m_id; }
+  bool ok() const { return m_id >= 0; }
+
+private:
+  hid_t m_id;
+  herr_t (*m_close)(hid_t);
+};
+
+/// Every rank learns whether any rank failed, so that all stop before the next collective call
+/// (a rank that left a collective HDF5 call alone would leave the others waiting in MPI-IO).
+bool agree(MPI_Comm comm, bool ok)
 {
-  PetscFunctionBeginUser;
+  int mine = ok ? 1 : 0, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, comm);
+  return all != 0;
+}
+
+template <class T>
+bool write_dataset(MPI_Comm comm, hid_t file, const char *name, hid_t type, const std::vector<T> &data, int ncomp, long long n_global, long long offset)
+{
   hsize_t gdims[2] = {(hsize_t)n_global, (hsize_t)ncomp}, ldims[2] = {(hsize_t)(data.size() / ncomp), (hsize_t)ncomp};
   hsize_t start[2] = {(hsize_t)offset, 0};
   const int rank = ncomp > 1 ? 2 : 1;
-  hid_t fspace = H5Screate_simple(rank, gdims, nullptr);
-  hid_t dset = H5Dcreate2(file, name, type, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  CPM_CALL_HDF5(dset);
-  hid_t mspace = H5Screate_simple(rank, ldims, nullptr);
-  CPM_CALL_HDF5(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, ldims, nullptr));
-  hid_t xfer = H5Pcreate(H5P_DATASET_XFER);
-  CPM_CALL_HDF5(H5Pset_dxpl_mpio(xfer, H5FD_MPIO_COLLECTIVE));
-  CPM_CALL_HDF5(H5Dwrite(dset, type, mspace, fspace, xfer, data.empty() ? nullptr : data.data()));
-  H5Pclose(xfer), H5Sclose(mspace), H5Dclose(dset), H5Sclose(fspace);
-  PetscFunctionReturn(PETSC_SUCCESS);
+  H5Id fspace(H5Screate_simple(rank, gdims, nullptr), H5Sclose), mspace(H5Screate_simple(rank, ldims, nullptr), H5Sclose);
+  H5Id xfer(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  bool ok = fspace.ok() && mspace.ok() && xfer.ok() && H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, ldims, nullptr) >= 0 &&
+            H5Pset_dxpl_mpio(xfer, H5FD_MPIO_COLLECTIVE) >= 0;
+  if (!agree(comm, ok)) return false;
+  H5Id dset(H5Dcreate2(file, name, type, fspace, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!agree(comm, dset.ok())) return false;
+  return agree(comm, H5Dwrite(dset, type, mspace, fspace, xfer, data.empty() ? nullptr : data.data()) >= 0);
 }
 
-PetscErrorCode write_attr(hid_t obj, const char *name, hid_t type, const void *value)
+bool write_attr(hid_t obj, const char *name, hid_t type, const void *value)
 {
-  PetscFunctionBeginUser;
-  hid_t space = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-  CPM_CALL_HDF5(a);
-  CPM_CALL_HDF5(H5Awrite(a, type, value));
-  H5Aclose(a), H5Sclose(space);
-  PetscFunctionReturn(PETSC_SUCCESS);
+  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (!space.ok()) return false;
+  H5Id a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  return a.ok() && H5Awrite(a, type, value) >= 0;
 }
 } // namespace
 
@@ -54,12 +76,7 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   PetscCallMPI(MPI_Allreduce(&nl, &ng, 1, MPI_LONG_LONG, MPI_SUM, comm));
   char name[64];
   std::snprintf(name, sizeof name, "snap_%06lld.h5", (long long)step);
-  const std::string rel = std::string("snapshots/") + name, path = m_dir + "/" + rel;
-  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-  CPM_CALL_HDF5(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL));
-  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
-  PetscCheck(file >= 0, comm, PETSC_ERR_FILE_OPEN, "cannot create snapshot file %s", path.c_str());
-  H5Pclose(fapl);
+  const std::string rel = std::string("snapshots/") + name, path = m_dir + "/" + rel, tmp = path + ".tmp";
   std::vector<double> pos(2 * n), vel(2 * n), p(n);
   std::vector<int> kind(n), fs(n), owner(n, rank);
   std::vector<long long> gid(n);
@@ -67,19 +84,30 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
     pos[2 * i] = ps.x[i], pos[2 * i + 1] = ps.y[i], vel[2 * i] = ps.u[i], vel[2 * i + 1] = ps.v[i], p[i] = ps.p[i];
     kind[i] = ps.kind[i], fs[i] = ps.free_surface[i], gid[i] = ps.gid[i];
   }
-  PetscCall(write_dataset(file, "position", H5T_NATIVE_DOUBLE, pos, 2, ng, offset));
-  PetscCall(write_dataset(file, "velocity", H5T_NATIVE_DOUBLE, vel, 2, ng, offset));
-  PetscCall(write_dataset(file, "pressure", H5T_NATIVE_DOUBLE, p, 1, ng, offset));
-  PetscCall(write_dataset(file, "kind", H5T_NATIVE_INT, kind, 1, ng, offset));
-  PetscCall(write_dataset(file, "free_surface", H5T_NATIVE_INT, fs, 1, ng, offset));
-  PetscCall(write_dataset(file, "owner_rank", H5T_NATIVE_INT, owner, 1, ng, offset));
-  PetscCall(write_dataset(file, "gid", H5T_NATIVE_LLONG, gid, 1, ng, offset));
-  double tv = t;
-  long long sv = step;
-  PetscCall(write_attr(file, "time", H5T_NATIVE_DOUBLE, &tv));
-  PetscCall(write_attr(file, "step", H5T_NATIVE_LLONG, &sv));
-  PetscCall(write_attr(file, "n_global", H5T_NATIVE_LLONG, &ng));
-  CPM_CALL_HDF5(H5Fclose(file));
+  bool ok;
+  {
+    // written under a temporary name and renamed once complete, so a crash mid-write never
+    // leaves a truncated snapshot under the real name
+    H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    ok = agree(comm, fapl.ok() && H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL) >= 0);
+    H5Id file(ok ? H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : -1, H5Fclose);
+    ok = ok && agree(comm, file.ok());
+    ok = ok && write_dataset(comm, file, "position", H5T_NATIVE_DOUBLE, pos, 2, ng, offset);
+    ok = ok && write_dataset(comm, file, "velocity", H5T_NATIVE_DOUBLE, vel, 2, ng, offset);
+    ok = ok && write_dataset(comm, file, "pressure", H5T_NATIVE_DOUBLE, p, 1, ng, offset);
+    ok = ok && write_dataset(comm, file, "kind", H5T_NATIVE_INT, kind, 1, ng, offset);
+    ok = ok && write_dataset(comm, file, "free_surface", H5T_NATIVE_INT, fs, 1, ng, offset);
+    ok = ok && write_dataset(comm, file, "owner_rank", H5T_NATIVE_INT, owner, 1, ng, offset);
+    ok = ok && write_dataset(comm, file, "gid", H5T_NATIVE_LLONG, gid, 1, ng, offset);
+    double tv = t;
+    long long sv = step;
+    // attributes are collective metadata writes: every rank makes the same calls
+    ok = ok && agree(comm, write_attr(file, "time", H5T_NATIVE_DOUBLE, &tv) && write_attr(file, "step", H5T_NATIVE_LLONG, &sv) &&
+                               write_attr(file, "n_global", H5T_NATIVE_LLONG, &ng));
+  } // the file is closed (collectively) here
+  PetscCall(collective_check(comm, !ok, "cannot write snapshot " + path + " (HDF5 error; see the HDF5 messages above)", PETSC_ERR_FILE_WRITE));
+  bool renamed = rank != 0 || std::rename(tmp.c_str(), path.c_str()) == 0;
+  PetscCall(collective_check(comm, !renamed, "cannot rename " + tmp + " to " + path, PETSC_ERR_FILE_WRITE));
   m_entries.push_back({rel, t, ng});
   m_last_step = step;
   PetscCall(write_xdmf(comm));

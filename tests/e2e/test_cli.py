@@ -92,3 +92,13 @@ def test_fixed_dt_above_the_cfl_bound_is_reported_or_refused(tmp_path, exe):
     assert proc.returncode == 2
     s = json.loads((tmp_path / "stop" / "summary.json").read_text())
     assert s["status"] == "failed" and "CFL bound breached" in s["failure"]
+
+
+def test_unwritable_snapshot_fails_on_every_rank_without_hanging(tmp_path, exe):
+    """An HDF5 failure inside the collective write stops all ranks with a message (no hang)."""
+    out = tmp_path / "blocked"
+    out.mkdir()
+    (out / "snapshots").write_text("a file where the snapshot directory should be")
+    proc = run_case("hydrostatic", out, 2, {"resolution.l0": 0.05, "time.end": 0.05}, check=False)
+    assert proc.returncode != 0
+    assert "cannot write snapshot" in proc.stdout + proc.stderr
