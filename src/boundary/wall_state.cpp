@@ -1,21 +1,25 @@
 /// \file wall_state.cpp
 /// \brief Wet/dry propagation, stencil masks and dummy pressures.
 #include <cpm/boundary/wall_state.hpp>
+#include <algorithm>
 #include <cmath>
 
 namespace cpm::boundary {
 
 void WallState::resolve_links(const particles::ParticleStore &ps)
 {
+  // (gid, local index) of the local wall particles, sorted once per step; the buffers keep their
+  // capacity, so a step allocates nothing here once the counts have settled
   const std::size_t n = ps.size();
   m_wall_index.clear();
   for (std::size_t i = 0; i < n; ++i)
-    if ((Kind)ps.kind[i] == Kind::wall) m_wall_index[ps.gid[i]] = (std::ptrdiff_t)i;
+    if ((Kind)ps.kind[i] == Kind::wall) m_wall_index.emplace_back(ps.gid[i], (std::ptrdiff_t)i);
+  std::sort(m_wall_index.begin(), m_wall_index.end());
   wall_of.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i)
     if ((Kind)ps.kind[i] == Kind::dummy) {
-      auto it = m_wall_index.find(ps.link[i]);
-      if (it != m_wall_index.end()) wall_of[i] = it->second;
+      auto it = std::lower_bound(m_wall_index.begin(), m_wall_index.end(), std::make_pair(ps.link[i], std::ptrdiff_t(-1)));
+      if (it != m_wall_index.end() && it->first == ps.link[i]) wall_of[i] = it->second;
     }
 }
 

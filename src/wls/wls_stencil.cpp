@@ -25,6 +25,9 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
   order.assign(n, order_none);
   n_second = n_first = n_none = 0;
   const Real inv = 1.0 / prm.l0, rd = prm.radius;
+  // scaled offsets and weights of every entry, computed once and shared by the fits below
+  // (an inactive entry gets weight 0 and so drops out everywhere)
+  m_h.resize(nl.size()), m_k.resize(nl.size()), m_w.resize(nl.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (!want[i]) continue;
     const bool first_only = want[i] == 2;
@@ -32,10 +35,12 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     Eigen::Matrix<Real, 2, 2> M1 = Eigen::Matrix<Real, 2, 2>::Zero();
     int count = 0;
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-      if (!active[k]) continue;
       const std::size_t j = nl[k];
       const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-      const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+      m_h[k] = h, m_k[k] = kk, m_w[k] = active[k] ? weight(prm.weight, std::hypot(h, kk) * prm.l0, rd) : 0.0;
+    }
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const Real h = m_h[k], kk = m_k[k], w = m_w[k];
       if (w <= 0) continue;
       const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
       M.noalias() += (w * w) * P * P.transpose();
@@ -51,10 +56,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
         const Eigen::Matrix<Real, 5, 3> Cs = llt.solve(E);
         const Vec5 cx = Cs.col(0), cy = Cs.col(1), cl = Cs.col(2);
         for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-          if (!active[k]) continue;
-          const std::size_t j = nl[k];
-          const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-          const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+          const Real h = m_h[k], kk = m_k[k], w = m_w[k];
           if (w <= 0) continue;
           const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
           const Real w2 = w * w;
@@ -70,9 +72,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     // First-order fallback: a gradient from the 2x2 fit, no Laplacian.
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       if (!active[k]) continue;
-      const std::size_t j = nl[k];
-      const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-      const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+      const Real h = m_h[k], kk = m_k[k], w = m_w[k];
       M1(0, 0) += w * w * h * h, M1(0, 1) += w * w * h * kk, M1(1, 1) += w * w * kk * kk;
     }
     M1(1, 0) = M1(0, 1);
@@ -81,9 +81,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
       const Eigen::Matrix<Real, 2, 2> C1 = M1.inverse();
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
         if (!active[k]) continue;
-        const std::size_t j = nl[k];
-        const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-        const Real w = weight(prm.weight, std::hypot(h, kk) * prm.l0, rd);
+        const Real h = m_h[k], kk = m_k[k], w = m_w[k];
         gx[k] = w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv;
         gy[k] = w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv;
       }

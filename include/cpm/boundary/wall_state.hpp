@@ -13,7 +13,7 @@
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <cpm/particles/particle_store.hpp>
 #include <cstdint>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace cpm::boundary {
@@ -38,7 +38,7 @@ public:
   void dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const;
 
 private:
-  std::unordered_map<GlobalId, std::ptrdiff_t> m_wall_index;
+  std::vector<std::pair<GlobalId, std::ptrdiff_t>> m_wall_index; ///< sorted by gid
   bool m_first_order_surface = false;
 };
 

@@ -58,6 +58,9 @@ public:
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) s += lap[k] * (f[nl[k]] - f[i]);
     return s;
   }
+
+private:
+  std::vector<Real> m_h, m_k, m_w; ///< per-entry scratch of build()
 };
 
 } // namespace cpm::wls
