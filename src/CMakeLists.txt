@@ -1,5 +1,5 @@
 # One static library per module, linked only to the layers below it (style.md section 3):
-# core -> case, geometry -> particles -> decomp, neighbors -> wls, surface, boundary -> ppe -> time -> probes, io -> app
+# core -> wave -> case, geometry -> particles -> decomp, neighbors -> wls, surface, boundary -> ppe -> time -> probes, io -> app
 function(cpm_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
@@ -10,7 +10,8 @@ function(cpm_module name)
 endfunction()
 
 cpm_module(core DEPS PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
-cpm_module(case DEPS cpm_core yaml-cpp)
+cpm_module(wave DEPS cpm_core)
+cpm_module(case DEPS cpm_core cpm_wave yaml-cpp)
 cpm_module(geometry DEPS cpm_core cpm_case)
 cpm_module(particles DEPS cpm_core)
 cpm_module(decomp DEPS cpm_particles)

@@ -375,6 +375,22 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def cmd_seawall(args: argparse.Namespace) -> int:
+    """Headline numbers and plots of seawall runs (flume.md quantities)."""
+    from .seawall import headline, plot_seawall
+
+    runs = [open_run(p) for p in args.runs]
+    heads = [headline(r) for r in runs]
+    keys = [k for k in heads[0] if all(k in h for h in heads)]
+    print(_table(["quantity"] + [os.path.basename(os.path.normpath(r.path)) for r in runs],
+                 [[k] + [_fmt(h[k]) for h in heads] for k in keys]))
+    if args.out:
+        for path in plot_seawall(runs, args.out, labels=_columns(args.labels) if args.labels else None,
+                                 snapshots=not args.no_snapshots):
+            print("wrote", path)
+    return 0
+
+
 def cmd_movie(args: argparse.Namespace) -> int:
     """Render all snapshots to a movie (needs ffmpeg; otherwise says so and exits 0)."""
     from .plots import render_movie
@@ -456,6 +472,13 @@ def build_parser() -> argparse.ArgumentParser:
                    % ", ".join(COMPARE_SKIP))
     s.add_argument("--rtol", type=float, default=1e-3, help="tolerance on the relative L2 difference (default 1e-3)")
     s.set_defaults(func=cmd_compare)
+
+    s = sub.add_parser("seawall", help="overtopping, pressures, forces of seawall runs; plots on the lab clock")
+    s.add_argument("runs", nargs="+", metavar="RUN")
+    s.add_argument("--out", help="directory for the plots (gauges, pressures, forces, overtopping, snapshots)")
+    s.add_argument("--labels", help="comma-separated legend labels, one per run")
+    s.add_argument("--no-snapshots", action="store_true", help="skip the particle snapshots")
+    s.set_defaults(func=cmd_seawall)
 
     s = sub.add_parser("movie", help="render snapshots to a movie with ffmpeg")
     s.add_argument("run", metavar="RUN")

@@ -2,6 +2,7 @@
 /// \brief Case reading and broadcast, particle creation and distribution, the time loop, outputs.
 #include <cpm/app/simulation.hpp>
 #include <cpm/case/case_loader.hpp>
+#include <cpm/case/flume_geometry.hpp>
 #include <cpm/core/error.hpp>
 #include <cpm/core/events.hpp>
 #include <cpm/core/version.hpp>
@@ -61,6 +62,7 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   std::vector<std::string> overrides;
   for (int a = 1; a + 1 < argc; ++a)
     if (std::string(argv[a]) == "-set") overrides.emplace_back(argv[++a]);
+  overrides.insert(overrides.end(), m_extra_overrides.begin(), m_extra_overrides.end());
 
   // rank 0 reads the file; every rank parses the same text
   std::string text, error;
@@ -83,8 +85,18 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   }
   m_spec = result.spec;
   if (has_out) m_spec.output.dir = out_dir;
+  if (!m_out_suffix.empty()) m_spec.output.dir += m_out_suffix;
   m_resolved_yaml = casefile::to_yaml(m_spec);
   m_out = m_spec.output.dir;
+  if (m_spec.wave.calibration.enabled) {
+    bool found = false;
+    for (const auto &p : m_spec.probes) found |= p.name == m_spec.wave.calibration.gauge && p.type == casefile::ProbeSpec::Type::gauge;
+    if (!found) {
+      PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s: wave.calibration.gauge: '%s' is not a gauge probe of this case; nothing was run\n",
+                             m_spec.source_file.c_str(), m_spec.wave.calibration.gauge.c_str()));
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
+  }
   // the case's petsc: block sits below the command line and PETSC_OPTIONS: set only what is unset
   for (const auto &[key, value] : m_spec.petsc_options) {
     PetscBool set;
@@ -93,6 +105,23 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   }
   *input_ok = true;
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+Real Simulation::initial_pressure(const geometry::GeneratedParticle &g) const
+{
+  // a flume starts from its still-water (or placed-wave) hydrostatic state, so probes at t = 0
+  // read p(0) and the first solve starts warm; other cases start from p = 0
+  const auto &fl = m_spec.flume;
+  if (!fl.enabled || fl.profile.empty() || g.kind == Kind::dummy) return 0.0;
+  const Real xs = casefile::shoreline_x(fl.profile, fl.depth, fl.profile.front()[0]);
+  Real level = fl.depth;
+  if (m_spec.wave.type == casefile::WaveSpec::Type::solitary) {
+    const wave::SolitaryWave w(m_spec.wave.height, fl.depth - fl.profile.front()[1], std::fabs(m_spec.fluid.gravity[1]));
+    level += w.eta(g.x, m_spec.wave.crest_x);
+  } else if (g.x >= xs) {
+    return 0.0;
+  }
+  return m_spec.fluid.density * std::fabs(m_spec.fluid.gravity[1]) * std::max(level - g.y, Real(0));
 }
 
 PetscErrorCode Simulation::create_particles()
@@ -112,7 +141,7 @@ PetscErrorCode Simulation::create_particles()
   for (std::size_t k = 0; k < gen.size(); ++k) {
     if (slabs.owner(gen[k].x) != m_rank) continue;
     const auto &g = gen[k];
-    ps.push_back(particles::ParticleRecord{g.x, g.y, 0, 0, 0, g.nx, g.ny, (GlobalId)k, (GlobalId)g.link, 0, (std::int8_t)g.kind});
+    ps.push_back(particles::ParticleRecord{g.x, g.y, g.u, g.v, initial_pressure(g), g.nx, g.ny, (GlobalId)k, (GlobalId)g.link, g.body, (std::int8_t)g.kind});
   }
   PetscCheck(m_counts[0] > 0, m_comm, PETSC_ERR_USER_INPUT, "%s: geometry.fluid: the fluid regions contain no particles at l0 = %g (check the regions against the walls)",
              m_spec.source_file.c_str(), (double)m_spec.resolution.l0);
@@ -136,7 +165,13 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   }
   PetscCallMPI(MPI_Barrier(m_comm));
   PetscCall(create_particles());
-  m_probes.setup(m_spec);
+  m_probes.setup(m_spec, m_integ);
+  if (m_spec.wave.type != casefile::WaveSpec::Type::none) {
+    const Real z0 = m_spec.flume.profile.front()[1];
+    m_wave = wave::SolitaryWave(m_spec.wave.height, m_spec.flume.depth - z0, std::fabs(m_spec.fluid.gravity[1]));
+    if (m_spec.wave.has_time_origin)
+      m_time_origin = m_integ.paddle() ? m_integ.paddle()->crest_time(m_spec.wave.time_origin_x) : (m_spec.wave.time_origin_x - m_spec.wave.crest_x) / m_wave.c();
+  }
   m_snapshots.setup(m_out);
   m_ctx.dt = m_spec.time.dt;
   PetscCall(m_integ.refresh_geometry());
@@ -144,7 +179,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   if (m_rank == 0) {
     m_csv = std::fopen((m_out + "/timeseries.csv").c_str(), "w");
     if (m_csv) {
-      std::fprintf(m_csv, "t,step,dt,ppe_iterations");
+      std::fprintf(m_csv, "t,%sstep,dt,ppe_iterations,fluid,removed%s", m_spec.wave.has_time_origin ? "t_lab," : "", m_integ.paddle() ? ",paddle.x,paddle.u" : "");
       for (const auto &n : m_probes.names()) std::fprintf(m_csv, ",%s", n.c_str());
       std::fprintf(m_csv, "\n");
     }
@@ -161,13 +196,22 @@ PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
   const Real eps = 1e-9 * m_spec.time.dt;
   if (force_snapshot || m_ctx.t + eps >= m_next_sample) {
     PetscCall(m_probes.sample(m_integ, m_ctx.t));
+    long long n_fluid = 0;
+    for (std::size_t i = 0; i < m_integ.particles.n_owned; ++i) n_fluid += (Kind)m_integ.particles.kind[i] == Kind::fluid;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &n_fluid, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
     if (m_csv) {
-      std::fprintf(m_csv, "%.9g,%lld,%.6g,%lld", (double)m_ctx.t, (long long)m_ctx.step, (double)m_ctx.dt, (long long)m_ctx.ppe.iterations);
+      std::fprintf(m_csv, "%.9g,", (double)m_ctx.t);
+      if (m_spec.wave.has_time_origin) std::fprintf(m_csv, "%.9g,", (double)(m_ctx.t - m_time_origin));
+      std::fprintf(m_csv, "%lld,%.6g,%lld,%lld,%lld", (long long)m_ctx.step, (double)m_ctx.dt, (long long)m_ctx.ppe.iterations, n_fluid, (long long)m_ctx.removed_total);
+      if (m_integ.paddle()) std::fprintf(m_csv, ",%.12g,%.9g", (double)m_integ.paddle_position(m_ctx.t), (double)m_integ.paddle_velocity(m_ctx.t));
       for (Real v : m_probes.values()) std::fprintf(m_csv, ",%.9g", (double)v);
       std::fprintf(m_csv, "\n");
       std::fflush(m_csv);
     }
-    while (m_next_sample <= m_ctx.t + eps) m_next_sample += m_spec.output.timeseries_interval > 0 ? m_spec.output.timeseries_interval : 1e-300;
+    // interval 0 means every step: the next sample is due at once
+    const Real every = m_spec.output.timeseries_interval;
+    if (every > 0)
+      while (m_next_sample <= m_ctx.t + eps) m_next_sample += every;
   }
   const bool periodic = m_spec.output.snapshot_interval > 0 && m_ctx.t + eps >= m_next_snapshot;
   if (force_snapshot || periodic) {
@@ -252,6 +296,14 @@ PetscErrorCode Simulation::run()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+Real Simulation::probe_max(const std::string &column) const
+{
+  const auto &n = m_probes.names();
+  for (std::size_t q = 0; q < n.size(); ++q)
+    if (n[q] == column) return m_probes.maxima()[q];
+  return 0;
+}
+
 PetscErrorCode Simulation::write_summary(double wall_s)
 {
   PetscFunctionBeginUser;
@@ -290,6 +342,8 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   long long n_now[3] = {0, 0, 0};
   for (std::size_t i = 0; i < m_integ.particles.n_owned; ++i) ++n_now[(int)m_integ.particles.kind[i]];
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, n_now, 3, MPI_LONG_LONG, MPI_SUM, m_comm));
+  long long pushes = m_ctx.wall_pushes;
+  PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
   bool written = true;
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), ppe_solve_time, rss_sum, n_now);
   PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
@@ -313,16 +367,29 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   js << "  \"phases_s\": {" << phases << "},\n";
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
+  js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
      << ", \"dry_wall_contact\": " << m_dry_contact << "},\n";
   js << "  \"status\": \"" << m_status << "\",\n";
+  Real bulge_v = 0, bulge_ke = 0;
+  if (m_spec.wave.type != casefile::WaveSpec::Type::none) {
+    bulge_v = m_wave.bulge_volume(), bulge_ke = m_wave.bulge_kinetic_energy(m_spec.fluid.density);
+    js << "  \"wave\": {\"type\": \"" << (m_integ.paddle() ? "paddle" : "solitary") << "\", \"H\": " << num(m_wave.H) << ", \"h\": " << num(m_wave.h)
+       << ", \"input_height\": " << num(m_spec.wave.input_height) << ", \"k\": " << num(m_wave.k()) << ", \"c\": " << num(m_wave.c())
+       << ", \"bulge_volume\": " << num(bulge_v) << ", \"bulge_ke\": " << num(bulge_ke);
+    if (m_integ.paddle()) js << ", \"paddle_stroke\": " << num(m_integ.paddle()->stroke()) << ", \"paddle_duration\": " << num(m_integ.paddle()->duration());
+    if (m_spec.wave.has_time_origin) js << ", \"time_origin_x\": " << num(m_spec.wave.time_origin_x) << ", \"time_origin\": " << num(m_time_origin);
+    if (!m_calibration_note.empty()) js << ", \"calibration\": " << m_calibration_note;
+    js << "},\n";
+  }
   if (!m_failure.empty()) js << "  \"failure\": \"" << json_escape(m_failure) << "\",\n";
   js << "  \"results\": {";
   const auto &names = m_probes.names();
   for (std::size_t q = 0; q < names.size(); ++q) {
     js << (q ? ",\n    " : "\n    ") << "\"" << names[q] << "_max\": " << num(m_probes.maxima()[q]) << ", \"" << names[q] << "_min\": " << num(m_probes.minima()[q])
-       << ", \"" << names[q] << "_final\": " << num(m_probes.values()[q]);
+       << ", \"" << names[q] << "_final\": " << num(m_probes.values()[q]) << ", \"" << names[q] << "_t_max\": " << num(m_probes.time_of_max()[q]);
   }
+  for (const auto &[key, value] : m_probes.outcomes(bulge_v, bulge_ke)) js << ",\n    \"" << key << "\": " << num(value);
   js << "\n  }\n}\n";
   const std::string path = m_out + "/summary.json", tmp = path + ".tmp";
   {

@@ -72,8 +72,16 @@ void WallState::dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, 
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if ((Kind)ps.kind[i] != Kind::dummy) continue;
     const std::ptrdiff_t w = wall_of[i];
-    ps.p[i] = (w < 0 || ps.free_surface[w]) ? 0.0 : ps.p[w] + rho * (gx * (ps.x[i] - ps.x[w]) + gy * (ps.y[i] - ps.y[w]));
+    Real ex, ey;
+    effective_gravity(ps.body[i], gx, gy, &ex, &ey);
+    ps.p[i] = (w < 0 || ps.free_surface[w]) ? 0.0 : ps.p[w] + rho * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
   }
+}
+
+void WallState::set_body_acceleration(int body, Real ax, Real ay)
+{
+  if ((std::size_t)body >= m_accel.size()) m_accel.resize(body + 1, {0, 0});
+  m_accel[body] = {ax, ay};
 }
 
 } // namespace cpm::boundary

@@ -9,6 +9,7 @@
 /// Nothing here throws out of the public functions; yaml-cpp is only used for parsing.
 
 #include <cpm/case/case_loader.hpp>
+#include <cpm/case/flume_geometry.hpp>
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -619,7 +620,12 @@ struct Fields {
   const Node *get(const std::string &key) const { return map ? map->find(key) : nullptr; }
 };
 
-const std::vector<std::string> kTop = {"case", "fluid", "geometry", "resolution", "time", "numerics", "probes", "output", "petsc"};
+const std::vector<std::string> kTop = {"case", "fluid", "geometry", "flume", "seawall", "water", "wave", "resolution", "time", "numerics", "probes", "output", "petsc"};
+const std::vector<std::string> kFlume = {"bed", "wall_height"};
+const std::vector<std::string> kWater = {"depth"};
+const std::vector<std::string> kSeawall = {"type", "slope", "crest", "crest_width", "lee_run", "toe", "toe_level", "points"};
+const std::vector<std::string> kWaveTop = {"type", "height", "input_height", "crest_x", "time_origin_x", "calibration"};
+const std::vector<std::string> kCalibration = {"gauge", "tolerance", "max_iterations"};
 const std::vector<std::string> kCase = {"name", "description"};
 const std::vector<std::string> kFluid = {"density", "viscosity", "gravity"};
 const std::vector<std::string> kGeometry = {"walls", "fluid", "domain"};
@@ -635,16 +641,20 @@ const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_
 const std::vector<std::string> kShifting = {"enabled", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every"};
-const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin"};
-const std::vector<std::string> kProbeTypes = {"front", "column_height", "pressure", "kinetic_energy", "volume"};
+const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin", "face", "fraction", "points", "x_min", "x_max"};
+const std::vector<std::string> kProbeTypes = {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup"};
 
 std::vector<std::string> probe_keys(int type) {
   switch (type) {
   case 0: return {"name", "type", "direction", "origin"};
   case 1: return {"name", "type", "x", "width"};
-  case 2: return {"name", "type", "point"};
+  case 2: return {"name", "type", "point", "face", "x", "fraction"};
   case 3:
   case 4: return {"name", "type"};
+  case 5: return {"name", "type", "x"};
+  case 6: return {"name", "type", "face", "points"};
+  case 7: return {"name", "type", "x"};
+  case 8: return {"name", "type", "x_min", "x_max"};
   default: return kProbeAll;
   }
 }
@@ -660,8 +670,15 @@ public:
     if (top.bad) return;
     do_case(top, s);
     do_fluid(top, s);
-    do_geometry(top, s);
+    const bool flume = top.get("flume") != nullptr;
+    if (flume && top.get("geometry")) err(top.get("geometry"), "geometry", "give either 'geometry' or 'flume', not both");
+    if (!flume) {
+      do_geometry(top, s);
+      for (const char *k : {"seawall", "water", "wave"})
+        if (const Node *n = top.get(k)) err(n, k, "only allowed together with 'flume' (a wave flume case)");
+    }
     do_resolution(top, s);
+    if (flume) do_flume(top, s);
     do_time(top, s);
     do_numerics(top, s);
     do_probes(top, s);
@@ -1149,6 +1166,126 @@ private:
     info->ok = ok;
   }
 
+  void do_flume(const Fields &top, CaseSpec &s) {
+    FlumeSpec &fl = s.flume;
+    fl.enabled = true;
+    Fields f = open_map(top.get("flume"), top.owner, "flume", kFlume);
+    bool ok = !f.bad;
+    if (const Node *bn = required(f, "bed")) {
+      if (points(bn, "flume.bed", &fl.bed)) {
+        if (fl.bed.size() < 2) {
+          err(bn, "flume.bed", "needs at least 2 points, got " + std::to_string(fl.bed.size()));
+          ok = false;
+        }
+        for (std::size_t k = 1; k < fl.bed.size() && ok; ++k)
+          if (!(fl.bed[k][0] > fl.bed[k - 1][0])) {
+            err(bn, join_path("flume.bed", k), "x must increase strictly along the bed (from the paddle to the end wall), got " + fmt(fl.bed[k][0]) +
+                                                   " after " + fmt(fl.bed[k - 1][0]));
+            ok = false;
+          }
+      } else {
+        ok = false;
+      }
+    } else {
+      ok = false;
+    }
+    bool h_ok = true;
+    if (!opt_number(f, "wall_height", &fl.wall_height, Range::gt(0), &h_ok)) h_ok = true; // absent: the default
+    // water
+    Fields w = open_map(top.get("water"), top.owner, "water", kWater);
+    const Node *dn = required(w, "depth");
+    if (!dn || !number(dn, "water.depth", &fl.depth, Range::gt(0))) ok = false;
+    // seawall
+    const Node *swn = top.get("seawall");
+    Fields sw = open_map(swn, top.owner, "seawall", kSeawall);
+    SeawallSpec &wall = fl.seawall;
+    if (swn && swn->kind == Node::Kind::map) wall.type = SeawallSpec::Type::section;
+    opt_enum(sw, "type", &wall.type, {"none", "section", "polyline"});
+    if (const Node *n = sw.get("slope")) {
+      if (n->kind == Node::Kind::scalar && n->text == "vertical")
+        wall.vertical = true;
+      else if (n->kind == Node::Kind::scalar && parse_double(n->text, &wall.slope) == NumStatus::ok && wall.slope > 0)
+        wall.vertical = false;
+      else {
+        err(n, "seawall.slope", "expected a positive number (rise/run: S1 = 0.25, S2 = 0.5, S3 = 1, S4 = 2) or 'vertical' (S5), got " + describe(*n));
+        ok = false;
+      }
+    }
+    if (const Node *n = sw.get("crest"))
+      if (!point(n, "seawall.crest", &wall.crest)) ok = false;
+    opt_number(sw, "crest_width", &wall.crest_width, Range::ge(0));
+    opt_number(sw, "lee_run", &wall.lee_run, Range::gt(0));
+    opt_enum(sw, "toe", &wall.toe, {"bed", "level"});
+    opt_number(sw, "toe_level", &wall.toe_level, Range::any());
+    if (const Node *n = sw.get("points")) {
+      if (wall.type != SeawallSpec::Type::polyline) {
+        err(n, "seawall.points", "only used with seawall.type: polyline");
+        ok = false;
+      } else if (!points(n, "seawall.points", &wall.points) || wall.points.size() < 2) {
+        if (wall.points.size() < 2) err(n, "seawall.points", "needs at least 2 points (toe ... heel)");
+        ok = false;
+      }
+    } else if (wall.type == SeawallSpec::Type::polyline) {
+      err(sw.owner, "seawall.points", "missing required key (seawall.type is polyline)");
+      ok = false;
+    }
+    // wave
+    Fields wv = open_map(top.get("wave"), top.owner, "wave", kWaveTop);
+    WaveSpec &wave = s.wave;
+    opt_enum(wv, "type", &wave.type, {"none", "paddle", "solitary"});
+    const Node *hn = wv.get("height");
+    if (wave.type != WaveSpec::Type::none) {
+      if (!hn) {
+        err(wv.owner, "wave.height", "missing required key (wave.type is " + std::string(wave.type == WaveSpec::Type::paddle ? "paddle" : "solitary") + ")");
+        ok = false;
+      } else if (!number(hn, "wave.height", &wave.height, Range::gt(0))) {
+        ok = false;
+      } else if (dn && fl.depth > 0 && !fl.bed.empty() && !(wave.height <= 0.8 * (fl.depth - fl.bed.front()[1]))) {
+        err2(hn, dn, "wave.height", "H/h must be <= 0.8 (a solitary wave breaks near 0.78), got H = " + fmt(wave.height) + " at h = " + fmt(fl.depth - fl.bed.front()[1]));
+        ok = false;
+      }
+    } else if (hn) {
+      number(hn, "wave.height", &wave.height, Range::ge(0));
+    }
+    opt_number(wv, "input_height", &wave.input_height, Range::ge(0));
+    if (wave.input_height == 0) wave.input_height = wave.height;
+    const Node *cxn = wv.get("crest_x");
+    if (wave.type == WaveSpec::Type::solitary) {
+      if (!cxn) {
+        err(wv.owner, "wave.crest_x", "missing required key (wave.type is solitary: where the crest starts)");
+        ok = false;
+      } else if (!number(cxn, "wave.crest_x", &wave.crest_x)) {
+        ok = false;
+      }
+    } else if (cxn) {
+      err(cxn, "wave.crest_x", "only used with wave.type: solitary");
+    }
+    bool to_ok = true;
+    if (opt_number(wv, "time_origin_x", &wave.time_origin_x, Range::any(), &to_ok) && to_ok) wave.has_time_origin = true;
+    if (const Node *cn = wv.get("calibration")) {
+      Fields c = open_map(cn, wv.owner, "wave.calibration", kCalibration);
+      wave.calibration.enabled = true;
+      if (wave.type != WaveSpec::Type::paddle) err(cn, "wave.calibration", "only used with wave.type: paddle");
+      if (const Node *gn = required(c, "gauge")) str(gn, "wave.calibration.gauge", &wave.calibration.gauge);
+      opt_number(c, "tolerance", &wave.calibration.tolerance, Range::oo(0, 0.5));
+      opt_integer(c, "max_iterations", &wave.calibration.max_iterations, 1, 20);
+    }
+    if (!ok || !h_ok || R.errors.size()) return;
+    std::string why;
+    if (!expand_flume(s, &why)) {
+      err(f.owner, "flume", why);
+      return;
+    }
+    domain_ok_ = true;
+    domain_node_ = f.owner;
+    if (wave.type == WaveSpec::Type::paddle) {
+      const double stroke = std::sqrt(16.0 * wave.input_height * (fl.depth - fl.bed.front()[1]) / 3.0);
+      const double xs = shoreline_x(fl.profile, fl.depth, fl.bed.front()[0]);
+      if (fl.bed.front()[0] + stroke + 4 * s.resolution.l0 > xs)
+        err(hn, "wave.height", "the paddle stroke " + fmt(stroke) + " m would reach the shoreline at x = " + fmt(xs));
+    }
+  }
+
   void do_resolution(const Fields &top, CaseSpec &s) {
     Fields f = open_map(top.get("resolution"), top.owner, "resolution", kResolution);
     opt_number(f, "jitter", &s.resolution.jitter, Range::cc(0, 0.45));
@@ -1291,16 +1428,114 @@ private:
         break;
       }
       case 2: // pressure
-        if (const Node *ptn = required(f, "point")) {
+        if (const Node *fn = f.get("face")) {
+          if (f.get("point")) err(fn, p + ".face", "give either 'point' or 'face' with 'x' or 'fraction', not both");
+          const FaceSpec *face = lookup_face(fn, p + ".face", s, &pr.face);
+          const Node *xn = f.get("x"), *frn = f.get("fraction");
+          if (!!xn == !!frn) {
+            err(fn, p, "a sensor on a face needs exactly one of 'x' or 'fraction' (position along the face, 0 at its seaward end, 1 at its landward end)");
+          } else if (face) {
+            if (frn && number(frn, p + ".fraction", &pr.fraction, Range::cc(0, 1))) pr.point = point_at_fraction(face->points, pr.fraction);
+            if (xn && number(xn, p + ".x", &pr.x)) {
+              const double a = face->points.front()[0], b = face->points.back()[0];
+              if (!(pr.x >= a && pr.x <= b) || a == b)
+                err(xn, p + ".x", "x = " + fmt(pr.x) + " is not on face '" + pr.face + "' (x from " + fmt(a) + " to " + fmt(b) + "); place the sensor by 'fraction' instead");
+              else
+                pr.point = {pr.x, profile_height(face->points, pr.x)};
+            }
+          }
+        } else if (const Node *ptn = required(f, "point")) {
+          for (const char *k : {"x", "fraction"})
+            if (const Node *kn = f.get(k)) err(kn, join_path(p, k), "only used with 'face'");
           if (point(ptn, p + ".point", &pr.point) && domain_ok_ &&
               (pr.point[0] < dlo[0] || pr.point[0] > dhi[0] || pr.point[1] < dlo[1] || pr.point[1] > dhi[1]))
             err2(ptn, domain_node_, p + ".point", "probe '" + show(pr.name) + "' lies outside the domain " + dom);
         }
         break;
+      case 5: // gauge
+        if (const Node *xn = required(f, "x")) {
+          if (number(xn, p + ".x", &pr.x) && domain_ok_ && (pr.x < dlo[0] || pr.x > dhi[0]))
+            err2(xn, domain_node_, p + ".x", "gauge '" + show(pr.name) + "' lies outside the domain " + dom);
+        }
+        break;
+      case 6: { // force
+        const Node *fn = f.get("face"), *ptn = f.get("points");
+        if (!!fn == !!ptn) {
+          err(n, p, "a force probe needs exactly one of 'face' (a flume face: " + face_names(s) + ") or 'points' (a polyline along the wall)");
+        } else if (fn) {
+          if (const FaceSpec *face = lookup_face(fn, p + ".face", s, &pr.face)) pr.points = face->points;
+        } else if (points(ptn, p + ".points", &pr.points) && pr.points.size() < 2) {
+          err(ptn, p + ".points", "needs at least 2 points");
+        }
+        break;
+      }
+      case 7: { // overtopping
+        const FaceSpec *crest = nullptr;
+        for (const auto &fc : s.geometry.faces)
+          if (fc.name == "crest") crest = &fc;
+        if (const Node *xn = f.get("x")) {
+          if (number(xn, p + ".x", &pr.x) && domain_ok_ && (pr.x < dlo[0] || pr.x > dhi[0]))
+            err2(xn, domain_node_, p + ".x", "overtopping line '" + show(pr.name) + "' lies outside the domain " + dom);
+        } else if (crest) {
+          pr.x = crest->points.back()[0]; // the landward crest edge P4
+        } else {
+          err(n, p + ".x", "missing required key (no seawall to take the landward crest edge from)");
+        }
+        break;
+      }
+      case 8: { // runup
+        const bool fl = s.flume.enabled && !s.flume.profile.empty();
+        // default range: from the foot of the bed segment that holds the still shoreline to the end
+        pr.x_min = dlo[0];
+        if (fl) {
+          const auto &prof = s.flume.profile;
+          const double xs = shoreline_x(prof, s.flume.depth, prof.front()[0]);
+          for (std::size_t k = 0; k + 1 < prof.size(); ++k)
+            if (prof[k][0] <= xs && xs <= prof[k + 1][0]) pr.x_min = prof[k][0];
+        }
+        pr.x_max = fl ? s.flume.profile.back()[0] : dhi[0];
+        opt_number(f, "x_min", &pr.x_min, Range::any());
+        opt_number(f, "x_max", &pr.x_max, Range::any());
+        if (!(pr.x_max > pr.x_min)) err(n, p + ".x_max", "must be > x_min (" + fmt(pr.x_min) + "), got " + fmt(pr.x_max));
+        break;
+      }
       default: break;
+      }
+      if (s.flume.enabled && !s.flume.profile.empty()) {
+        pr.level = s.flume.depth, pr.has_level = true;
+        pr.wet_until = shoreline_x(s.flume.profile, s.flume.depth, s.flume.profile.front()[0]);
       }
       s.probes.push_back(pr);
     }
+  }
+
+  static std::string face_names(const CaseSpec &s) {
+    std::vector<std::string> v;
+    for (const auto &f : s.geometry.faces) v.push_back(f.name);
+    return v.empty() ? std::string("none: this case has no seawall") : join_list(v);
+  }
+
+  const FaceSpec *lookup_face(const Node *n, const std::string &path, const CaseSpec &s, std::string *name) {
+    if (!str(n, path, name)) return nullptr;
+    for (const auto &f : s.geometry.faces)
+      if (f.name == *name) return &f;
+    err(n, path, "unknown face '" + show(*name) + "' (allowed: " + face_names(s) + ")");
+    return nullptr;
+  }
+
+  static Point point_at_fraction(const std::vector<Point> &pts, double fraction) {
+    double total = 0;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) total += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+    double want = fraction * total;
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const double L = std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+      if (want <= L || i + 2 == pts.size()) {
+        const double t = L > 0 ? std::min(want / L, 1.0) : 0.0;
+        return {pts[i][0] + t * (pts[i + 1][0] - pts[i][0]), pts[i][1] + t * (pts[i + 1][1] - pts[i][1])};
+      }
+      want -= L;
+    }
+    return pts.back();
   }
 
   void do_output(const Fields &top, CaseSpec &s) {
@@ -1593,6 +1828,28 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  viscosity: " << num_text(s.fluid.viscosity) << "\n";
     o << "  gravity: " << pt(s.fluid.gravity) << "\n";
     const GeometrySpec &g = s.geometry;
+    if (s.flume.enabled) {
+      const FlumeSpec &fl = s.flume;
+      o << "# flume: expanded into walls 'bed'" << (s.wave.type == WaveSpec::Type::paddle ? " and 'paddle'" : "") << ", one fluid region and the domain ["
+        << pt(g.domain_lo) << ", " << pt(g.domain_hi) << "]\n";
+      o << "# bed with the seawall: " << pts(fl.profile) << "\n";
+      o << "flume:\n  bed: " << pts(fl.bed) << "\n  wall_height: " << num_text(fl.wall_height) << "\n";
+      o << "water:\n  depth: " << num_text(fl.depth) << "\n";
+      const SeawallSpec &sw = fl.seawall;
+      o << "seawall:\n  type: " << ename(sw.type, {"none", "section", "polyline"}) << "\n";
+      o << "  slope: " << (sw.vertical ? std::string("vertical") : num_text(sw.slope)) << "\n";
+      o << "  crest: " << pt(sw.crest) << "\n  crest_width: " << num_text(sw.crest_width) << "\n  lee_run: " << num_text(sw.lee_run) << "\n";
+      o << "  toe: " << ename(sw.toe, {"bed", "level"}) << "\n  toe_level: " << num_text(sw.toe_level) << "\n";
+      if (sw.type == SeawallSpec::Type::polyline) o << "  points: " << pts(sw.points) << "\n";
+      const WaveSpec &w = s.wave;
+      o << "wave:\n  type: " << ename(w.type, {"none", "paddle", "solitary"}) << "\n  height: " << num_text(w.height) << "\n";
+      o << "  input_height: " << num_text(w.input_height) << "\n";
+      if (w.type == WaveSpec::Type::solitary) o << "  crest_x: " << num_text(w.crest_x) << "\n";
+      if (w.has_time_origin) o << "  time_origin_x: " << num_text(w.time_origin_x) << "\n";
+      if (w.calibration.enabled)
+        o << "  calibration:\n    gauge: " << quoted(w.calibration.gauge) << "\n    tolerance: " << num_text(w.calibration.tolerance)
+          << "\n    max_iterations: " << w.calibration.max_iterations << "\n";
+    } else {
     o << "geometry:\n";
     o << "  walls:" << (g.walls.empty() ? " []" : "") << "\n";
     for (const auto &w : g.walls) {
@@ -1616,6 +1873,7 @@ std::string to_yaml(const CaseSpec &s) {
     else
       o << "  # domain not given: the bounding box of walls and fluid grown by 4 l0, here [" << pt(g.domain_lo) << ", "
         << pt(g.domain_hi) << "]\n";
+    }
     o << "resolution:\n";
     o << "  l0: " << num_text(s.resolution.l0) << "\n";
     o << "  jitter: " << num_text(s.resolution.jitter) << "\n";
@@ -1660,7 +1918,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "probes:" << (s.probes.empty() ? " []" : "") << "\n";
     for (const auto &p : s.probes) {
       o << "  - name: " << quoted(p.name) << "\n";
-      o << "    type: " << ename(p.type, {"front", "column_height", "pressure", "kinetic_energy", "volume"}) << "\n";
+      o << "    type: " << ename(p.type, {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup"}) << "\n";
       switch (p.type) {
       case ProbeSpec::Type::front:
         o << "    direction: \"" << ename(p.direction, {"+x", "-x"}) << "\"\n";
@@ -1670,7 +1928,22 @@ std::string to_yaml(const CaseSpec &s) {
         o << "    x: " << num_text(p.x) << "\n";
         o << "    width: " << num_text(p.width) << "\n";
         break;
-      case ProbeSpec::Type::pressure: o << "    point: " << pt(p.point) << "\n"; break;
+      case ProbeSpec::Type::pressure:
+        if (p.face.empty())
+          o << "    point: " << pt(p.point) << "\n";
+        else
+          o << "    face: " << quoted(p.face) << "\n    " << (p.fraction >= 0 ? "fraction: " + num_text(p.fraction) : "x: " + num_text(p.x))
+            << "  # at " << pt(p.point) << "\n";
+        break;
+      case ProbeSpec::Type::gauge:
+      case ProbeSpec::Type::overtopping: o << "    x: " << num_text(p.x) << "\n"; break;
+      case ProbeSpec::Type::force:
+        if (p.face.empty())
+          o << "    points: " << pts(p.points) << "\n";
+        else
+          o << "    face: " << quoted(p.face) << "  # " << pts(p.points) << "\n";
+        break;
+      case ProbeSpec::Type::runup: o << "    x_min: " << num_text(p.x_min) << "\n    x_max: " << num_text(p.x_max) << "\n"; break;
       default: break;
       }
     }

@@ -1,6 +1,7 @@
 /// \file particle_generation.cpp
 /// \brief Wall, dummy and fluid particle generation from polylines and regions.
 #include <cpm/geometry/particle_generation.hpp>
+#include <cpm/wave/solitary.hpp>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -14,7 +15,11 @@ std::vector<Segment> wall_segments(const casefile::GeometrySpec &g)
 {
   std::vector<Segment> s;
   for (const auto &w : g.walls)
-    for (std::size_t k = 0; k + 1 < w.points.size(); ++k) s.push_back({w.points[k][0], w.points[k][1], w.points[k + 1][0], w.points[k + 1][1]});
+    for (std::size_t k = 0; k + 1 < w.points.size(); ++k) {
+      const Real dx = w.points[k + 1][0] - w.points[k][0], dy = w.points[k + 1][1] - w.points[k][1], L = std::hypot(dx, dy);
+      const Real sign = w.fluid_side == casefile::WallSpec::Side::left ? 1.0 : -1.0;
+      s.push_back({w.points[k][0], w.points[k][1], w.points[k + 1][0], w.points[k + 1][1], w.body, -sign * dy / L, sign * dx / L});
+    }
   return s;
 }
 
@@ -97,12 +102,12 @@ void sample_polyline(const std::vector<Point> &pts, Real l0, Real sign, std::vec
         const Real a = std::hypot(px + qx, py + qy);
         if (a > 1e-12) px = (px + qx) / a, py = (py + qy) / a;
       }
-      out.push_back({pts[k][0] + dx * m / n, pts[k][1] + dy * m / n, px, py, kind, -1});
+      out.push_back({pts[k][0] + dx * m / n, pts[k][1] + dy * m / n, px, py, kind, -1, 0, 0, 0});
     }
   }
   Real nx, ny;
   seg_normal(ns - 1, &nx, &ny);
-  out.push_back({pts[ns][0], pts[ns][1], nx, ny, kind, -1});
+  out.push_back({pts[ns][0], pts[ns][1], nx, ny, kind, -1, 0, 0, 0});
 }
 
 /// The polyline offset by `dist` towards -normal (into the solid), mitred; segments that an offset
@@ -182,7 +187,7 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
     const Real sign = w.fluid_side == casefile::WallSpec::Side::left ? 1.0 : -1.0;
     tmp.clear();
     sample_polyline(w.points, l0, sign, tmp, Kind::wall);
-    for (const auto &p : tmp) add_unique(p);
+    for (auto &p : tmp) p.body = w.body, add_unique(p);
   }
   const std::size_t n_wall = out.size();
   for (const auto &w : spec.geometry.walls) {
@@ -192,12 +197,13 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
       if (off.size() < 2) continue;
       tmp.clear();
       sample_polyline(off, l0, sign, tmp, Kind::dummy);
-      for (const auto &p : tmp) add_unique(p);
+      for (auto &p : tmp) p.body = w.body, add_unique(p);
     }
   }
   for (std::size_t d = n_wall; d < out.size(); ++d) {
     Real best = 1e300;
     for (std::size_t w = 0; w < n_wall; ++w) {
+      if (out[w].body != out[d].body) continue; // a paddle dummy must move with its wall particle
       const Real r = std::hypot(out[w].x - out[d].x, out[w].y - out[d].y);
       if (r < best - 1e-12) best = r, out[d].link = (long)w;
     }
@@ -211,10 +217,10 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
       xlo = ylo = 1e300, xhi = yhi = -1e300;
       for (const auto &p : region.polygon) xlo = std::min(xlo, p[0]), xhi = std::max(xhi, p[0]), ylo = std::min(ylo, p[1]), yhi = std::max(yhi, p[1]);
     }
-    const Real eps = 1e-9 * l0;
-    for (long i = (long)std::ceil(xlo / l0 - 1e-9); i * l0 <= xhi + eps; ++i)
-      for (long j = (long)std::ceil(ylo / l0 - 1e-9); j * l0 <= yhi + eps; ++j) {
-        const Real px = i * l0, py = j * l0;
+    const Real eps = 1e-9 * l0, ox = region.lattice_origin[0], oy = region.lattice_origin[1];
+    for (long i = (long)std::ceil((xlo - ox) / l0 - 1e-9); ox + i * l0 <= xhi + eps; ++i)
+      for (long j = (long)std::ceil((ylo - oy) / l0 - 1e-9); oy + j * l0 <= yhi + eps; ++j) {
+        const Real px = ox + i * l0, py = oy + j * l0;
         bool in;
         if (region.shape == casefile::FluidRegionSpec::Shape::box) {
           Real top = region.hi[1];
@@ -230,7 +236,7 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
           if (distance_to_segment(s, px, py) < 0.75 * l0) clear = false;
         if (clear && !near_existing(grid, out, px, py, 0.5 * l0)) {
           grid.cells[grid.key(px, py)].push_back(out.size());
-          out.push_back({px, py, 0, 0, Kind::fluid, -1});
+          out.push_back({px, py, 0, 0, Kind::fluid, -1, 0, 0, 0});
         }
       }
   }
@@ -243,6 +249,13 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
       std::uniform_real_distribution<Real> U(-amp, amp);
       out[k].x += U(rng), out[k].y += U(rng);
     }
+  }
+  if (spec.wave.type == casefile::WaveSpec::Type::solitary) {
+    // first-order Boussinesq kinematics of the placed wave (method.md section 8), at the final positions
+    const Real z0 = spec.flume.profile.empty() ? 0.0 : spec.flume.profile.front()[1];
+    const wave::SolitaryWave sol(spec.wave.height, spec.flume.depth - z0, std::fabs(spec.fluid.gravity[1]));
+    for (auto &p : out)
+      if (p.kind == Kind::fluid) sol.velocity(p.x, p.y - z0, spec.wave.crest_x, &p.u, &p.v);
   }
   return out;
 }

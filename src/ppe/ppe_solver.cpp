@@ -74,6 +74,8 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     if (ps.row[i] < 0) continue;
     m_rowbuf.clear();
     Real diag = 0, rhs = -source[i];
+    Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
+    walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
     if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
       // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
       Real wsum = 0, scale = 0;
@@ -90,7 +92,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
         const std::size_t j = nl[k];
         if ((Kind)ps.kind[j] != Kind::fluid) continue;
         const Real w = scale * wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
-        rhs += w * rho0 * (gx * (ps.x[i] - ps.x[j]) + gy * (ps.y[i] - ps.y[j]));
+        rhs += w * rho0 * (ex * (ps.x[i] - ps.x[j]) + ey * (ps.y[i] - ps.y[j]));
         if (ps.row[j] >= 0) m_rowbuf.emplace_back(ps.row[j], -w);
       }
       diag = scale;
@@ -102,7 +104,9 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
       diag += L;
       if ((Kind)ps.kind[j] == Kind::dummy) {
         const std::ptrdiff_t w = walls.wall_of[j];
-        rhs += L * rho0 * (gx * (ps.x[j] - ps.x[w]) + gy * (ps.y[j] - ps.y[w]));
+        Real dx_, dy_;
+        walls.effective_gravity(ps.body[j], gx, gy, &dx_, &dy_);
+        rhs += L * rho0 * (dx_ * (ps.x[j] - ps.x[w]) + dy_ * (ps.y[j] - ps.y[w]));
         if (ps.row[w] >= 0) m_rowbuf.emplace_back(ps.row[w], -L);
       } else if (ps.row[j] >= 0) {
         m_rowbuf.emplace_back(ps.row[j], -L);

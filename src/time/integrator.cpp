@@ -58,7 +58,73 @@ PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, 
   PetscCall(m_slabs.check_width(comm, m_prm.halo_width, m_dom_lo[0], m_dom_hi[0]));
   m_walls.set_first_order_surface(spec.numerics.surface_gradient == casefile::NumericsSpec::SurfaceGradient::first);
   PetscCall(m_ppe.setup(comm));
+  if (spec.wave.type == casefile::WaveSpec::Type::paddle) {
+    const Real z0 = spec.flume.profile.front()[1];
+    m_paddle_rest = spec.flume.profile.front()[0];
+    m_paddle.emplace(wave::SolitaryWave(spec.wave.input_height, spec.flume.depth - z0, std::fabs(spec.fluid.gravity[1])), m_paddle_rest);
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::size_t Integrator::add_line_counter(Real x_line)
+{
+  m_lines.push_back({x_line, 0, 0});
+  return m_lines.size() - 1;
+}
+
+void Integrator::count_crossings()
+{
+  ParticleStore &ps = particles;
+  for (auto &L : m_lines)
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      if (!is_fluid(ps, i)) continue;
+      const bool before = m_x0[i] > L.x, after = ps.x[i] > L.x;
+      L.net += (PetscInt)after - (PetscInt)before;
+    }
+}
+
+void Integrator::keep_off_walls(StepContext &ctx)
+{
+  // A fluid particle closer than half a spacing to a wall line is put back to that distance and
+  // loses its velocity into the wall. Collisions only remove approach speed, so in a thin film on
+  // a slope a particle could otherwise creep through the wall line at a few um per step
+  // (T2 at l0 = 0.02 did, on the lee face). Every push is counted.
+  ParticleStore &ps = particles;
+  const Real dmin = 0.5 * m_prm.l0, t_end = ctx.t + ctx.dt;
+  const Real xe = m_paddle ? m_paddle->position(t_end) - m_paddle_rest : 0.0;
+  PetscInt pushes = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    bool near_wall = false;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !near_wall; ++k) near_wall = !is_fluid(ps, m_nl[k]);
+    if (!near_wall) continue;
+    for (const auto &s0 : m_segments) {
+      const Real shift = s0.body == 1 ? xe : 0.0;
+      const Real ax = s0.ax + shift, bx = s0.bx + shift, dx = bx - ax, dy = s0.by - s0.ay, L2 = dx * dx + dy * dy;
+      const Real t = ((ps.x[i] - ax) * dx + (ps.y[i] - s0.ay) * dy) / L2;
+      if (t <= 0 || t >= 1) continue; // the ends belong to the neighbouring segments
+      const Real d = (ps.x[i] - ax) * s0.nx + (ps.y[i] - s0.ay) * s0.ny;
+      if (d < 0 || d >= dmin) continue; // behind the line: check_motion's business
+      ps.x[i] += (dmin - d) * s0.nx, ps.y[i] += (dmin - d) * s0.ny;
+      const Real uw = s0.body == 1 && m_paddle ? m_paddle->velocity(t_end) : 0.0;
+      const Real vn = (ps.u[i] - uw) * s0.nx + ps.v[i] * s0.ny;
+      if (vn < 0) ps.u[i] -= vn * s0.nx, ps.v[i] -= vn * s0.ny;
+      ++pushes;
+    }
+  }
+  ctx.wall_pushes += pushes; // local; summed over ranks when reported
+}
+
+void Integrator::move_bodies(Real t_new, Real dt)
+{
+  // the paddle moves rigidly along x with Goring's trajectory; its acceleration enters the
+  // Neumann condition of its walls and dummies in the next solve
+  if (!m_paddle) return;
+  ParticleStore &ps = particles;
+  const Real shift = m_paddle->position(t_new) - m_paddle->position(t_new - dt), U = m_paddle->velocity(t_new);
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.body[i] == 1) ps.x[i] += shift, ps.u[i] = U, ps.v[i] = 0;
+  m_walls.set_body_acceleration(1, m_paddle->acceleration(t_new), 0);
 }
 
 PetscErrorCode Integrator::remove_escaped(StepContext &ctx)
@@ -70,6 +136,7 @@ PetscErrorCode Integrator::remove_escaped(StepContext &ctx)
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (is_fluid(ps, i) && (ps.x[i] < m_dom_lo[0] || ps.x[i] > m_dom_hi[0] || ps.y[i] < m_dom_lo[1] || ps.y[i] > m_dom_hi[1])) {
       m_keep[i] = 0, ++removed;
+      for (auto &L : m_lines) L.removed += ps.x[i] > L.x;
       PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": particle %lld left the domain at (%g, %g) and is removed\n", ctx.step, (long long)ps.gid[i],
                           (double)ps.x[i], (double)ps.y[i]));
     }
@@ -347,8 +414,17 @@ PetscErrorCode Integrator::check_motion(StepContext &ctx)
   PetscFunctionBeginUser;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
-    for (const auto &s : m_segments) {
-      if (!geometry::crosses(s, m_x0[i], m_y0[i], ps.x[i], ps.y[i])) continue;
+    for (const auto &s0 : m_segments) {
+      // a paddle segment is tested at its position at the end of the step, against the fluid's
+      // path relative to it (both ends shifted by the paddle's displacement over the step)
+      geometry::Segment s = s0;
+      Real rel = 0;
+      if (s0.body == 1 && m_paddle) {
+        const Real xe = m_paddle->position(ctx.t + ctx.dt) - m_paddle_rest;
+        rel = m_paddle->position(ctx.t + ctx.dt) - m_paddle->position(ctx.t);
+        s.ax += xe, s.bx += xe;
+      }
+      if (!geometry::crosses(s, m_x0[i] + rel, m_y0[i], ps.x[i], ps.y[i])) continue;
       ++count;
       if (m_prm.spec.on_penetration == casefile::NumericsSpec::Penetration::stop) {
         if (!stop)
@@ -385,9 +461,9 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   m_x0.assign(ps.x.begin(), ps.x.begin() + n_local);
   m_y0.assign(ps.y.begin(), ps.y.begin() + n_local);
   for (std::size_t i = 0; i < n_local; ++i) {
-    const bool fluid = is_fluid(ps, i);
-    ps.x[i] += ((fluid ? ps.u[i] : 0) + m_prm.gx * dt) * dt;
-    ps.y[i] += ((fluid ? ps.v[i] : 0) + m_prm.gy * dt) * dt;
+    // fixed solids have zero velocity; the paddle's is its own
+    ps.x[i] += (ps.u[i] + m_prm.gx * dt) * dt;
+    ps.y[i] += (ps.v[i] + m_prm.gy * dt) * dt;
   }
   m_mid_step = true;
   PetscCall(build_geometry(&ctx));
@@ -432,7 +508,10 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   }
   PetscCall(PetscLogEventEnd(events::regularise, 0, 0, 0, 0));
   PetscCall(check_finite(ctx, "velocity or position"));
+  move_bodies(ctx.t + dt, dt);
+  keep_off_walls(ctx);
   PetscCall(check_motion(ctx));
+  count_crossings();
 
   Real vmax = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i)

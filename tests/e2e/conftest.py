@@ -15,8 +15,9 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 
 
 def run_case(case: str, out: Path, ranks: int = 1, sets: dict | None = None, extra: list | None = None, check: bool = True) -> subprocess.CompletedProcess:
-    """Run cases/<case>.yaml on `ranks` ranks into `out` with -set overrides."""
-    cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", str(EXE), "-case", str(ROOT / "cases" / f"{case}.yaml"), "-out", str(out),
+    """Run cases/<case>.yaml (or the case file at path `case`) on `ranks` ranks into `out` with -set overrides."""
+    path = Path(case) if case.endswith(".yaml") else ROOT / "cases" / f"{case}.yaml"
+    cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", str(EXE), "-case", str(path), "-out", str(out),
            "-set", "output.monitor_every=0", "-ppe_ksp_error_if_not_converged"]
     for k, v in (sets or {}).items():
         cmd += ["-set", f"{k}={v}"]

@@ -8,5 +8,5 @@ geometry:
 resolution: {l0: 0.05}
 time: {end: 0.1, dt: 0.002, mode: fixed}
 probes:
-  - {name: pbottom, type: pressure, point: [0.5, 0.0], x: 0.5}
+  - {name: pbottom, type: pressure, point: [0.5, 0.0], width: 0.5}
 output: {dir: out/tiny}

@@ -12,9 +12,11 @@
 /// Collective on PETSC_COMM_WORLD.
 #pragma once
 #include <cpm/case/case_spec.hpp>
+#include <cpm/geometry/particle_generation.hpp>
 #include <cpm/io/snapshot_writer.hpp>
 #include <cpm/probes/probe_set.hpp>
 #include <cpm/time/integrator.hpp>
+#include <cpm/wave/solitary.hpp>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -29,10 +31,31 @@ public:
   PetscErrorCode run();
   /// \brief Exit status for main: 0 completed, 2 failed numerically.
   int exit_status() const { return m_status == "completed" ? 0 : 2; }
+  /// Overrides applied after the command line's -set (the calibration's trial runs), and a
+  /// suffix for the output directory. Call before setup().
+  void add_overrides(const std::vector<std::string> &ov, const std::string &out_suffix)
+  {
+    m_extra_overrides = ov, m_out_suffix = out_suffix;
+  }
+  const casefile::CaseSpec &spec() const { return m_spec; }
+  /// \brief Parse the command line and the case only (no output, no particles). Collective.
+  PetscErrorCode read_only(int argc, char **argv, bool *input_ok)
+  {
+    PetscFunctionBeginUser;
+    PetscCallMPI(MPI_Comm_rank(m_comm, &m_rank));
+    PetscCallMPI(MPI_Comm_size(m_comm, &m_size));
+    PetscCall(read_case(argc, argv, input_ok));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  /// Peak of a timeseries column seen so far (0 if there is no such column).
+  Real probe_max(const std::string &column) const;
+  /// JSON object recorded under summary.json wave.calibration.
+  void set_calibration_note(const std::string &json) { m_calibration_note = json; }
 
 private:
   PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
   PetscErrorCode create_particles();
+  Real initial_pressure(const geometry::GeneratedParticle &g) const;
   PetscErrorCode sample_and_write(bool force_snapshot);
   PetscErrorCode monitor(double wall_start);
   PetscErrorCode write_summary(double wall_s);
@@ -53,9 +76,15 @@ private:
   Real m_next_snapshot = 0, m_next_sample = 0;
   long long m_counts[3] = {0, 0, 0}; ///< fluid, wall, dummy at t = 0
   long long m_particle_steps = 0;
+  long long m_wall_pushes_total = 0;
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
   long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0;
   std::string m_status = "running", m_failure;
+  wave::SolitaryWave m_wave;
+  Real m_time_origin = 0;          ///< t at which the theoretical crest passes wave.time_origin_x
+  std::string m_calibration_note;  ///< JSON object describing the calibration, if one ran
+  std::vector<std::string> m_extra_overrides;
+  std::string m_out_suffix;
 };
 
 } // namespace cpm::app

@@ -12,6 +12,7 @@
 #include <cpm/core/types.hpp>
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <cpm/particles/particle_store.hpp>
+#include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -36,10 +37,19 @@ public:
                     std::vector<std::uint8_t> &want) const;
   /// \brief p of every local dummy from its wall particle (dry: 0 and unused).
   void dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const;
+  /// Acceleration of a moving body (the paddle); its walls see g - a in the Neumann condition.
+  void set_body_acceleration(int body, Real ax, Real ay);
+  /// g - a_body: the body force a solid of this body imposes through dp/dn = rho (g - a) . n.
+  void effective_gravity(int body, Real gx, Real gy, Real *ex, Real *ey) const
+  {
+    const bool moving = body > 0 && (std::size_t)body < m_accel.size();
+    *ex = gx - (moving ? m_accel[body][0] : 0), *ey = gy - (moving ? m_accel[body][1] : 0);
+  }
 
 private:
   std::vector<std::pair<GlobalId, std::ptrdiff_t>> m_wall_index; ///< sorted by gid
   bool m_first_order_surface = false;
+  std::vector<std::array<Real, 2>> m_accel; ///< per body id
 };
 
 } // namespace cpm::boundary

@@ -19,6 +19,13 @@ struct WallSpec {
   std::string name;
   std::vector<Point> points; ///< at least 2, consecutive points distinct
   enum class Side { left, right } fluid_side = Side::left;
+  int body = 0; ///< 0: fixed; 1: the wave paddle (moved rigidly by the wave maker)
+};
+
+/// A named part of the boundary that probes refer to (force integration, face sensors).
+struct FaceSpec {
+  std::string name;
+  std::vector<Point> points;
 };
 
 /// A region filled with fluid particles on the lattice at t = 0 (box or polygon).
@@ -29,6 +36,11 @@ struct FluidRegionSpec {
   /// Optional standing-wave perturbation of the top surface: y_top(x) = lo.y.. + amplitude cos(pi mode (x - x0)/L)
   double wave_amplitude = 0.0; ///< 0: flat top
   int wave_mode = 1;
+  /// Lattice origin: points (ox + i l0, oy + j l0). The flume puts a row exactly at the still
+  /// level. Not a YAML key (geometry regions always use the origin).
+  Point lattice_origin{0, 0};
+  /// Top surface given as a polyline (the direct solitary wave), used with shape polygon.
+  bool from_flume = false;
 };
 
 struct GeometrySpec {
@@ -36,6 +48,50 @@ struct GeometrySpec {
   std::vector<FluidRegionSpec> fluid;
   Point domain_lo{0, 0}, domain_hi{0, 0}; ///< particles leaving this box are removed and counted
   bool domain_given = false;              ///< false: bounding box of walls + fluid, grown by 4 l0
+  std::vector<FaceSpec> faces;            ///< from the flume: seaward, crest, lee (empty otherwise)
+};
+
+/// Seawall on the flume bed (flume.md): a parametric section (toe, seaward face, crest, lee face,
+/// heel) or an explicit polyline from toe to heel.
+struct SeawallSpec {
+  enum class Type { none, section, polyline } type = Type::none;
+  double slope = 0.076 / 0.3;  ///< seaward face rise/run (S1 = 0.25 ... S4 = 2); ignored if vertical
+  bool vertical = false;       ///< S5
+  Point crest{10.9, 0.256};    ///< seaward crest edge P3
+  double crest_width = 0.048;  ///< P3 to P4
+  double lee_run = 1.8;        ///< lee face 1:lee_run (run per unit rise), from P4 down to the bed
+  enum class Toe { bed, level } toe = Toe::bed; ///< bed: the toe slides along the bed; level: toe at z = toe_level
+  double toe_level = 0.18;
+  std::vector<Point> points;   ///< polyline: toe ... heel, both on the bed
+};
+
+/// A wave flume (flume.md): a bed polyline from the paddle (or start wall) to the end wall, an
+/// optional seawall, vertical walls at both ends, still water at z = depth seaward of the first
+/// point where the bed rises above it.
+struct FlumeSpec {
+  bool enabled = false;
+  std::vector<Point> bed;     ///< x strictly increasing; bed[0].x is the paddle rest position
+  double wall_height = 0.6;   ///< top of the paddle and of the end wall
+  double depth = 0.0;         ///< water.depth: still-water level h0 (z above the floor)
+  SeawallSpec seawall;
+  /// Expanded bed with the seawall spliced in (x non-decreasing), filled by the loader.
+  std::vector<Point> profile;
+};
+
+/// The incident wave: a Goring paddle, or a solitary wave placed directly (method.md section 8).
+struct WaveSpec {
+  enum class Type { none, paddle, solitary } type = Type::none;
+  double height = 0.0;       ///< target H
+  double input_height = 0.0; ///< H the paddle is driven with (0: = height; calibration changes it)
+  double crest_x = 0.0;      ///< solitary: initial crest position
+  double time_origin_x = 0;  ///< lab clock t_lab = 0 when the theoretical crest passes this x
+  bool has_time_origin = false;
+  struct Calibration {
+    bool enabled = false;
+    std::string gauge;        ///< name of a gauge probe
+    double tolerance = 0.01;  ///< relative crest error accepted
+    int max_iterations = 4;
+  } calibration;
 };
 
 struct FluidSpec {
@@ -103,10 +159,17 @@ struct NumericsSpec {
 };
 
 struct ProbeSpec {
-  enum class Type { front, column_height, pressure, kinetic_energy, volume } type = Type::volume;
+  enum class Type { front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup } type = Type::volume;
   std::string name;
-  Point point{0, 0};   ///< pressure: sample point
-  double x = 0.0;      ///< column_height: strip centre
+  Point point{0, 0};   ///< pressure: sample point (resolved from face + x/fraction if those are given)
+  std::string face;    ///< pressure (on a face), force: a geometry face name
+  double fraction = -1; ///< pressure on a face: position along it by length, 0..1 (-1: use x)
+  double level = 0;    ///< still-water level for dynamic pressure and eta (flume depth)
+  bool has_level = false;
+  double wet_until = 1e300; ///< still water reaches x < wet_until (the shoreline); beyond, p(0) = 0
+  std::vector<Point> points; ///< force: the face polyline (resolved from face)
+  double x_min = 0, x_max = 0; ///< runup: the shoreline search range
+  double x = 0.0;      ///< column_height, gauge: strip centre; overtopping: crest line; pressure on a face
   double width = 0.0;  ///< column_height: strip width (0: 2 l0)
   enum class Direction { plus_x, minus_x } direction = Direction::plus_x; ///< front: which way
   double origin = 0.0; ///< front: reported as position - origin
@@ -125,6 +188,8 @@ struct CaseSpec {
   std::string description;
   FluidSpec fluid;
   GeometrySpec geometry;
+  FlumeSpec flume;
+  WaveSpec wave;
   ResolutionSpec resolution;
   TimeSpec time;
   NumericsSpec numerics;

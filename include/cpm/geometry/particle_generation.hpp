@@ -21,10 +21,14 @@ struct GeneratedParticle {
   Real x, y, nx, ny; ///< normal: unit, pointing into the fluid (walls and dummies)
   Kind kind;
   long link;         ///< dummy: index (in the generated list) of its wall particle; else -1
+  int body = 0;      ///< solids: 0 fixed, 1 paddle
+  Real u = 0, v = 0; ///< initial velocity (the direct solitary wave)
 };
 
 struct Segment {
   Real ax, ay, bx, by;
+  int body = 0; ///< 0: fixed; 1: moves with the paddle (given at its rest position)
+  Real nx = 0, ny = 0; ///< unit normal towards the fluid side
 };
 
 /// All wall segments of the case, for penetration checks and probes.

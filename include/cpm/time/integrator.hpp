@@ -15,6 +15,8 @@
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
 #include <cpm/wls/wls_stencil.hpp>
+#include <cpm/wave/solitary.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,7 @@ struct StepContext {
   PetscInt removed_total = 0;   ///< removed (left the domain) since the start
   PetscInt penetrations_total = 0;
   PetscInt cfl_breaches = 0;
+  PetscInt wall_pushes = 0;     ///< fluid put back to l0/2 from a wall line, this rank, since the start
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
@@ -55,6 +58,17 @@ public:
   /// \brief After a failed step: put the particles back at the start-of-step positions, so the
   /// crash state is a real state. Not collective.
   void abandon_step();
+  /// \brief Count fluid crossing the vertical line x = x_line from now on, exactly, particle by
+  /// particle at every step (net: landward +1, seaward -1). Returns the counter's index. Not collective.
+  std::size_t add_line_counter(Real x_line);
+  /// This rank's share of the net crossings and of the particles removed landward of the line
+  /// (they had crossed); sum over ranks for the total. Not collective.
+  PetscInt line_crossings(std::size_t q) const { return m_lines[q].net; }
+  PetscInt line_removed(std::size_t q) const { return m_lines[q].removed; }
+  /// The paddle's position, velocity and acceleration at time t (0 without a paddle).
+  Real paddle_position(Real t) const { return m_paddle ? m_paddle->position(t) - m_paddle_rest : 0.0; }
+  Real paddle_velocity(Real t) const { return m_paddle ? m_paddle->velocity(t) : 0.0; }
+  const std::optional<wave::GoringPaddle> &paddle() const { return m_paddle; }
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }
@@ -79,6 +93,17 @@ private:
   PetscErrorCode shift();
   PetscErrorCode check_motion(StepContext &ctx);
   PetscErrorCode check_finite(const StepContext &ctx, const char *what);
+  void move_bodies(Real t_new, Real dt);
+  void keep_off_walls(StepContext &ctx);
+  void count_crossings();
+
+  struct LineCounter {
+    Real x;
+    PetscInt net = 0, removed = 0;
+  };
+  std::vector<LineCounter> m_lines;
+  std::optional<wave::GoringPaddle> m_paddle;
+  Real m_paddle_rest = 0;
 
   MPI_Comm m_comm = MPI_COMM_NULL;
   casefile::CaseSpec m_spec;

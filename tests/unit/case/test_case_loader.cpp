@@ -355,7 +355,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"numerics.source=div", "numerics.source: unknown value 'div' (allowed: divergence, density, mixed)"},
                       BadValue{"numerics.on_penetration=bounce", "numerics.on_penetration: unknown value 'bounce' (allowed: stop, reflect)"},
                       BadValue{"geometry.walls.0.fluid_side=inside", "geometry.walls.0.fluid_side: unknown value 'inside' (allowed: left, right)"},
-                      BadValue{"probes.0.type=presure", "probes.0.type: unknown value 'presure' (allowed: front, column_height, pressure, kinetic_energy, volume)"},
+                      BadValue{"probes.0.type=presure", "probes.0.type: unknown value 'presure' (allowed: front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup)"},
                       BadValue{"probes.0={name: f, type: front, direction: +y}", "probes.0.direction: unknown value '+y' (allowed: +x, -x)"},
                       BadValue{"numerics.weight=[mps]", "numerics.weight: expected one of mps, quartic, got a list"},
                       BadValue{"numerics.dry_wall_surface=yes", "numerics.dry_wall_surface: expected a boolean, got 'yes'"},
@@ -419,10 +419,10 @@ TEST(CaseLoader, UnknownKeysAtSeveralDepths) {
   t = replace(t, "point: [0.5, 0.0]}", "point: [0.5, 0.0], size: 1}");
   t += "extra: 1\nnumerics: {shifting: {enable: false}}\n";
   const LoadResult r = load(t);
-  EXPECT_TRUE(has_error(r, "cases/x.yaml: extra: unknown key (allowed: case, fluid, geometry, resolution, time, numerics, probes, output, petsc)"));
+  EXPECT_TRUE(has_error(r, "cases/x.yaml: extra: unknown key (allowed: case, fluid, geometry, flume, seawall, water, wave, resolution, time, numerics, probes, output, petsc)"));
   EXPECT_TRUE(has_error(r, "geometry.walls.0.colour: unknown key (allowed: name, points, fluid_side)"));
   EXPECT_TRUE(has_error(r, "numerics.shifting.enable: unknown key (allowed: enabled, coefficient, max_fraction, surface_tangential)"));
-  EXPECT_TRUE(has_error(r, "probes.0.size: unknown key (allowed: name, type, point)"));
+  EXPECT_TRUE(has_error(r, "probes.0.size: unknown key (allowed: name, type, point, face, x, fraction)"));
   EXPECT_EQ(r.errors.size(), 4u) << all(r);
 }
 

@@ -1,0 +1,31 @@
+/// \file flume_geometry.hpp
+/// \brief Expansion of a flume description (bed, seawall, still water, wave) into the plain
+/// geometry every other module reads: wall polylines, the fluid region, named faces and the domain.
+///
+/// The seawall section follows flume.md: the crest edges P3 and P4 and the lee face 1:lee_run
+/// stay fixed, and the toe P2 moves with the seaward slope (along the bed, or at a fixed level).
+/// Pure functions, no PETSc or MPI; called by the case loader, so a flume case is validated and
+/// resolved like any other. Not collective.
+#pragma once
+#include <cpm/case/case_spec.hpp>
+#include <string>
+#include <vector>
+
+namespace cpm::casefile {
+
+/// Height of a polyline with non-decreasing x at x (clamped to its ends; at a vertical step, the top).
+double profile_height(const std::vector<Point> &profile, double x);
+
+/// The bed with the seawall spliced in, and the faces seaward / crest / lee. False with a message
+/// if the section does not fit the bed (e.g. the lee face never meets it).
+bool seawall_profile(const FlumeSpec &f, std::vector<Point> *profile, std::vector<FaceSpec> *faces, std::string *why);
+
+/// First x >= x_from where the profile reaches the surface z = surface(x) (the still-water
+/// shoreline when surface is flat); the flume end if it never does.
+double shoreline_x(const std::vector<Point> &profile, double level, double x_from);
+
+/// Fill s.geometry (walls, fluid region, faces, domain) from s.flume and s.wave at resolution
+/// s.resolution.l0. False with a message if the flume leaves no water or the wave does not fit.
+bool expand_flume(CaseSpec &s, std::string *why);
+
+} // namespace cpm::casefile

@@ -1,0 +1,165 @@
+"""The numerical wave flume (issue 3): paddle, still water on the seawall, probes and accounting.
+
+Each test runs the real executable on a shipped case at a coarse setting."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_case
+from cpmflume.run import load_run
+
+G = 9.81
+CASES = ROOT / "tests" / "e2e" / "cases"
+
+
+def goring_position(t: np.ndarray, H: float, h: float) -> np.ndarray:
+    """Goring's paddle from its ODE d xi/dt = c eta/(h + eta), integrated independently (RK4)."""
+    k = math.sqrt(3 * H / (4 * h ** 3))
+    c = math.sqrt(G * (h + H))
+    T = 2 / (k * c) * (3.8 + H / h)
+    S = math.sqrt(16 * H * h / 3)
+
+    def rate(tt: float, xi: float) -> float:
+        eta = H / math.cosh(k * (xi - 0.5 * S - c * (tt - 0.5 * T))) ** 2
+        return c * eta / (h + eta)
+
+    # xi(0) = 0 up to the 0.05% residual of the tanh profile, which the solver spreads over the stroke
+    n = 20000
+    ts = np.linspace(0, T, n + 1)
+    xs = np.zeros(n + 1)
+    dt = T / n
+    for i in range(n):
+        a = ts[i]
+        x = xs[i]
+        k1 = rate(a, x)
+        k2 = rate(a + dt / 2, x + dt / 2 * k1)
+        k3 = rate(a + dt / 2, x + dt / 2 * k2)
+        k4 = rate(a + dt, x + dt * k3)
+        xs[i + 1] = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    xs *= S / xs[-1]
+    return np.interp(np.clip(t, 0, T), ts, xs)
+
+
+@pytest.fixture(scope="module")
+def t2_coarse(tmp_path_factory, exe):
+    """T2 at l0 = 0.02 until the crest has passed g1 (x = 5.9, t = 4.61 s)."""
+    out = tmp_path_factory.mktemp("t2_coarse")
+    run_case("t2", out, ranks=2, sets={"resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 5.6, "output.snapshot_interval": 0})
+    return load_run(str(out))
+
+
+def test_paddle_moves_on_goring_trajectory(t2_coarse):
+    s = t2_coarse.series
+    ref = goring_position(s["t"], 0.0638, 0.22)
+    assert np.max(np.abs(s["paddle.x"] - ref)) < 1e-4 * 0.2736, "paddle off the closed form"
+    assert abs(s["paddle.x"][-1] - math.sqrt(16 * 0.0638 * 0.22 / 3)) < 1e-9  # the full stroke
+
+
+def test_paddle_wave_reaches_g1_with_the_target_height(t2_coarse):
+    s = t2_coarse.series
+    summ = t2_coarse.summary
+    eta = s["g1.eta"]
+    i = int(np.argmax(eta))
+    t_theory = summ["wave"]["time_origin"]
+    # at l0 = 0.02 there are only 3 particles across H: the measured crest is resolution-limited
+    # (docs/seawall.md gives the height at finer l0); arrival is a property of the celerity
+    assert 0.85 * 0.0638 < eta[i] < 1.08 * 0.0638, f"crest at g1 {eta[i]:.4f} m, target 0.0638"
+    assert abs(s["t"][i] - t_theory) < 0.15, f"crest at g1 at t = {s['t'][i]:.3f} s, theory {t_theory:.3f} s"
+    assert abs(s["t_lab"][i]) < 0.15
+
+
+def test_flume_conserves_particles_and_walls_hold(t2_coarse):
+    summ = t2_coarse.summary
+    assert summ["status"] == "completed"
+    assert summ["penetrations"] == 0
+    assert summ["removed_particles"] == 0
+    assert summ["particles"]["fluid_final"] == summ["particles"]["fluid"]
+    v = t2_coarse.series["volume.volume"]
+    assert np.all(v == v[0])
+    # the bulge of the target wave, method.md section 8
+    assert summ["wave"]["bulge_volume"] == pytest.approx(4 * math.sqrt(0.0638 * 0.22 ** 3 / 3), rel=1e-9)
+
+
+def test_still_water_on_the_seawall_stays_still(tmp_path, exe):
+    """No wave: the still water seaward of the S1 seawall must not start to flow at the toe or crest."""
+    run_case("t2", tmp_path, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.0, "output.snapshot_interval": 0})
+    r = load_run(str(tmp_path))
+    s = r.series
+    late = s["t"] > 1.0
+    vmax = math.sqrt(np.max(2 * s["ke.ke"][late] / (1000 * s["volume.volume"][late])))  # rms speed
+    assert vmax < 1e-2, f"rms speed {vmax:.2e} m/s in still water"
+    for g in ("g1", "g3", "g22", "g28"):
+        assert np.max(np.abs(s[f"{g}.eta"])) < 0.5 * 0.02, g  # within half a spacing of still level
+    assert np.all(s["overtopping.volume"] == 0)
+    assert np.all(s["g40.depth"] == 0)  # the lee side stays dry
+    # the seaward sensors read the still-water pressure: p(t) - p(0) small against rho g H
+    for p in ("p1", "p3"):
+        assert np.max(np.abs(s[f"{p}.pdyn"][late])) < 0.1 * 1000 * G * 0.0638, p
+    assert r.summary["penetrations"] == 0
+
+
+def test_overtopping_and_removal_are_counted_exactly(tmp_path, exe):
+    """Water crosses a weir and falls off an open end: every particle is accounted for, every step."""
+    run_case(str(CASES / "spill.yaml"), tmp_path, ranks=2)
+    r = load_run(str(tmp_path))
+    s = r.series
+    cell = 0.02 ** 2
+    n0 = r.summary["particles"]["fluid"]
+    assert np.all(s["fluid"] + s["removed"] == n0), "particles lost or created"
+    assert s["removed"][-1] > 50, "the case should spill particles out of the domain"
+    assert r.summary["removed_particles"] == s["removed"][-1]
+    # crossing-based volume == volume now landward + volume removed landward, at every sample
+    np.testing.assert_allclose(s["weir.volume"], s["weir.landward"] + s["weir.removed"], rtol=0, atol=1e-12)
+    assert s["weir.volume"][-1] > 100 * cell
+    # and against the final particle state written to HDF5
+    snap = r.snapshot(-1)
+    landward = int(np.sum(snap.fluid & (snap.position[:, 0] > 1.3)))
+    assert s["weir.landward"][-1] == pytest.approx(landward * cell, abs=1e-12)
+    # the discharge integrates to the volume
+    t = s["t"]
+    assert np.trapz(s["weir.discharge"], t) == pytest.approx(s["weir.volume"][-1], rel=0.02)
+
+
+def test_runup_probe_reads_the_still_shoreline(tmp_path, exe):
+    run_case(str(CASES / "beach_still.yaml"), tmp_path, ranks=1)
+    s = load_run(str(tmp_path)).series
+    l0 = 0.01
+    # the still shoreline is at z = h0: the probe reads the bed under the last wet particle
+    # touching the bed, which is within 1.5 l0 (vertically) of it
+    assert np.all(np.abs(s["runup.z"]) < 1.5 * l0)
+    # the still shoreline is at x = 1.6; 1.5 l0 above a 1:10 bed reaches 15 l0 seaward of it
+    assert np.all(s["runup.x"] > 1.6 - 1.5 * l0 / 0.1) and np.all(s["runup.x"] <= 1.6)
+    assert np.max(np.abs(s["g.eta"])) < 0.5 * l0
+
+
+def test_force_on_a_hydrostatic_wall(tmp_path, exe):
+    """The force probe on the tank's right wall against rho g h^2 / 2."""
+    probes = "[{name: right, type: force, points: [[1, 0.8], [1, 0]]}, {name: level, type: column_height, x: 0.5, width: 0.1}]"
+    run_case("hydrostatic", tmp_path, ranks=2, sets={"time.end": 1.0, "probes": probes, "output.snapshot_interval": 0})
+    s = load_run(str(tmp_path)).series
+    h = 0.5  # the top lattice row is at y = 0.5 and the floor wall at y = 0
+    exact = 0.5 * 1000 * G * h * h
+    late = s["t"] > 0.5
+    # the right wall is pushed towards +x by the water at its left
+    assert np.median(s["right.FH_total"][late]) == pytest.approx(exact, rel=0.02)
+    assert np.max(np.abs(s["right.FV_total"][late])) < 0.01 * exact
+
+
+def test_paddle_calibration_hits_the_target_crest(tmp_path, exe):
+    """Calibration mode: trial runs scale the paddle's input height until the crest at the gauge
+    is within 1% of the target, and the production run records the correction."""
+    run_case(str(CASES / "paddle_calibration.yaml"), tmp_path, ranks=2)
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    cal = summ["wave"]["calibration"]
+    assert cal["converged"] is True
+    last = cal["trials"][-1]
+    assert abs(last["crest"] / 0.03 - 1) <= 0.01
+    assert summ["wave"]["input_height"] == pytest.approx(cal["input_height"], rel=1e-9)
+    assert cal["correction"] == pytest.approx(cal["input_height"] / 0.03, rel=1e-9)
+    # each trial kept its own output, and the first trial drove the paddle with the target H
+    assert cal["trials"][0]["input_height"] == pytest.approx(0.03)
+    assert (tmp_path / "calibration_0" / "summary.json").exists()
