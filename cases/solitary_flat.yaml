@@ -18,7 +18,7 @@ wave:
 resolution:
   l0: 0.002
 time:
-  end: 1.8          # 20 h = 2 m at c = 1.085 m/s
+  end: 2.1          # 20 h = 2 m at c = 1.085 m/s takes 1.84 s; the crest passes g4 (x = 2.9) then
   mode: adaptive
   dt: 1.0e-3
   cfl: 0.2

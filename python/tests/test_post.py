@@ -427,3 +427,56 @@ def test_python_dash_m(run_dir):
     bad = subprocess.run([sys.executable, "-m", "cpmflume", "summary", run_dir + "_nope"], capture_output=True,
                          text=True, env=env)
     assert bad.returncode == 2 and "not found" in bad.stderr
+
+
+# ----------------------------------------------------------------------------------------------
+# seawall
+
+
+def seawall_series(n: int = 401) -> Dict[str, np.ndarray]:
+    """A synthetic seawall run: a force peak at t = 6 s and an overtopping burst around 7 s."""
+    t = np.linspace(0, 10, n)
+    s = {"t": t, "t_lab": t - 4.61}
+    for g in ("g1", "g22"):
+        s[g + ".eta"] = 0.06 * np.exp(-((t - 4.6) / 0.4) ** 2)
+    for p in ("p1", "p7", "p11"):
+        s[p + ".pdyn"] = 800 * np.exp(-((t - 6.0) / 0.1) ** 2)
+    s["seaward.FH"] = 40 * np.exp(-((t - 6.0) / 0.1) ** 2)
+    s["seaward.FV"] = -30 * np.exp(-((t - 6.0) / 0.1) ** 2)
+    q = np.exp(-((t - 7.0) / 0.3) ** 2)
+    s["overtopping.discharge"] = q
+    s["overtopping.volume"] = np.cumsum(q) * (t[1] - t[0])
+    s["overtopping.ke"] = 5 * q
+    return s
+
+
+def test_seawall_headline_and_moments(tmp_path):
+    from cpmflume import seawall
+
+    d = make_run(tmp_path, "sw", seawall_series())
+    run = load_run(d)
+    with open(os.path.join(d, "summary.json")) as f:
+        summ = json.load(f)
+    summ["results"].update({"overtopping.volume": 0.0124, "overtopping.volume_ratio": 0.206, "overtopping.ke": 5.0})
+    with open(os.path.join(d, "summary.json"), "w") as f:
+        json.dump(summ, f)
+    run = load_run(d)
+    h = seawall.headline(run)
+    assert h["overtopping.volume"] == 0.0124 and h["overtopping.volume_ratio"] == 0.206
+    assert h["p7.pdyn_max"] == pytest.approx(800, rel=1e-3)
+    assert h["seaward.FV_min"] == pytest.approx(-30, rel=1e-3)
+    m = seawall.moments(run)
+    assert m["impact"] == pytest.approx(6.0, abs=0.03)
+    assert m["breaker"] == pytest.approx(5.75, abs=0.03)
+    assert m["lee_jet"] == pytest.approx(7.0, abs=0.03)
+    np.testing.assert_allclose(seawall.lab_time(run), run.series["t"] - 4.61)
+
+
+def test_cli_seawall_table_and_plots(tmp_path, capsys):
+    d = make_run(tmp_path, "sw", seawall_series())
+    out = tmp_path / "plots"
+    assert cli.main(["seawall", d, d, "--labels", "a,b", "--out", str(out), "--no-snapshots"]) == 0
+    text = capsys.readouterr().out
+    assert "seaward.FH_max" in text and "p7.pdyn_max" in text
+    for name in ("gauges", "pressures", "forces", "overtopping"):
+        assert is_png(str(out / f"{name}.png")), name

@@ -51,6 +51,14 @@ def test_help_lists_application_options(exe):
         assert opt in proc.stdout, opt
 
 
+def test_help_with_a_case_runs_nothing(tmp_path, exe):
+    proc = subprocess.run([str(EXE), "-help", "-case", str(ROOT / "cases" / "t2.yaml"), "-out", str(tmp_path / "h")], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0
+    assert "-case" in proc.stdout and "results:" not in proc.stdout
+    assert not (tmp_path / "h").exists()
+
+
 def test_too_many_ranks_for_the_slabs(tmp_path, exe):
     """A slab narrower than the halo is refused collectively, with a message, on every rank."""
     out = tmp_path / "thin"

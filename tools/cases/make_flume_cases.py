@@ -91,6 +91,20 @@ def main():
         text = TEMPLATE.format(name=name, note=note, h0=h0, H0=H0, t0=t0, end=t0 + 12.0, gauges=gauges, sensors=sensors)
         (root / "cases" / f"{name}.yaml").write_text(text)
         print(f"cases/{name}.yaml: h0 {h0}, H0 {H0}, crest at g1 t = {t0:.3f} s, end {t0 + 12:.2f} s")
+        if name in ("t2", "t3"):
+            # the cheaper alternative: the crest placed at g1 at t = 0 in a flume that starts
+            # where eta has fallen below 1% H, so t_lab = t and the run is 12 s
+            k = math.sqrt(3 * H0 / (4 * h0 ** 3))
+            start = round(5.9 - math.acosh(10.0) / k - 0.05, 2)
+            d = text.replace(f"# {name}: Hsiao & Lin", f"# {name}_direct: as {name}.yaml, but the solitary wave is placed directly (no paddle). Hsiao & Lin")
+            d = d.replace(f"name: {name}\n", f"name: {name}_direct\n")
+            d = d.replace("bed: [[0, 0], [7.0, 0], [15.0, 0.4]]", f"bed: [[{start}, 0], [7.0, 0], [15.0, 0.4]]   # starts where eta < 1% H")
+            d = d.replace("type: paddle\n  height:", "type: solitary\n  crest_x: 5.9\n  height:")
+            d = d.replace(f"end: {t0 + 12.0:.2f}            # 12 s after the crest passes g1", "end: 12.0            # the crest is at g1 at t = 0")
+            d = d.replace(f"dir: out/{name}\n", f"dir: out/{name}_direct\n")
+            d = d.replace(f"# The crest passes g1 (x = 5.9) at t = {t0:.2f} s (theory); t_lab = t - {t0:.2f} s.", "# The crest starts at g1 (x = 5.9): t_lab = t.")
+            (root / "cases" / f"{name}_direct.yaml").write_text(d)
+            print(f"cases/{name}_direct.yaml: flume from x = {start}")
 
 
 if __name__ == "__main__":

@@ -99,7 +99,11 @@ int main(int argc, char **argv)
     double h_in = 0;
     std::string note;
     bool input_ok = false;
+    PetscBool help_only;
+    PetscCall(PetscOptionsHasHelp(nullptr, &help_only));
     PetscCall(calibrate(argc, argv, &h_in, &note, &input_ok, &status));
+    // -help lists the options (printed while the case was read) and runs nothing
+    if (help_only) input_ok = false;
     if (input_ok && status == 0) {
       cpm::app::Simulation sim;
       if (h_in > 0) sim.add_overrides({"wave.input_height=" + num(h_in)}, "");
@@ -110,11 +114,7 @@ int main(int argc, char **argv)
         status = sim.exit_status();
       }
     }
-    if (!input_ok) {
-      PetscBool help_only;
-      PetscCall(PetscOptionsHasHelp(nullptr, &help_only));
-      status = help_only ? 0 : 1;
-    }
+    if (!input_ok) status = help_only ? 0 : 1;
   }
   PetscCall(PetscFinalize());
   return status;
