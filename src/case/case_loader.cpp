@@ -1503,7 +1503,6 @@ private:
       }
       if (s.flume.enabled && !s.flume.profile.empty()) {
         pr.level = s.flume.depth, pr.has_level = true;
-        pr.wet_until = shoreline_x(s.flume.profile, s.flume.depth, s.flume.profile.front()[0]);
       }
       s.probes.push_back(pr);
     }

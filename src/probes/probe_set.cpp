@@ -254,10 +254,11 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
     case Type::front:
     case Type::column_height: v[0] = mx[0] == kLowest ? 0.0 : mx[0]; break;
     case Type::pressure: {
+      // p(0) is the first sample: the still state as this resolution holds it (a sensor under a
+      // film thinner than l0 has no water on it at t = 0, so an analytic p(0) would be wrong there)
       v[0] = sm[1] > 0 ? sm[0] / sm[1] : 0.0;
-      const Real ref = p.has_level ? still_pressure(p, p.point[0], p.point[1]) : (m_sampled ? pr.ref : v[0]);
-      if (!p.has_level && !m_sampled) pr.ref = v[0];
-      v[1] = v[0] - ref;
+      if (!m_sampled) pr.ref = v[0];
+      v[1] = v[0] - pr.ref;
       break;
     }
     case Type::kinetic_energy:
@@ -283,13 +284,12 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
         const Real s = project(pts, pr.face_s, ps.x[i], ps.y[i], &d, &k);
         if (d > 0.3 * l0) continue;
         const Real pw = ps.free_surface[i] ? std::numeric_limits<Real>::quiet_NaN() : ps.p[i];
-        const Real pstat = p.has_level ? still_pressure(p, ps.x[i], ps.y[i]) : 0.0;
         // the face's own normal, towards the water (a corner particle's normal is the bisector
         // of the two walls it closes and would tilt the force)
         const Real tx = pts[k + 1][0] - pts[k][0], ty = pts[k + 1][1] - pts[k][1], tl = std::hypot(tx, ty);
         Real nx = -ty / tl, ny = tx / tl;
         if (nx * ps.nx[i] + ny * ps.ny[i] < 0) nx = -nx, ny = -ny;
-        m_face_local.push_back({s, pw, pstat, nx, ny});
+        m_face_local.push_back({s, pw, 0.0, nx, ny});
       }
       int n_local = (int)m_face_local.size() * 5, size;
       PetscCallMPI(MPI_Comm_size(comm, &size));
@@ -299,18 +299,15 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       m_face_all.resize((std::size_t)(displs[size - 1] + counts[size - 1]) / 5);
       PetscCallMPI(MPI_Allgatherv(m_face_local.data(), n_local, MPIU_REAL, m_face_all.data(), counts.data(), displs.data(), MPIU_REAL, comm));
       fill_face_pressure(m_face_all);
-      std::vector<std::array<Real, 4>> tot(m_face_all.size()), dyn(m_face_all.size());
+      std::vector<std::array<Real, 4>> tot(m_face_all.size());
       for (std::size_t k = 0; k < m_face_all.size(); ++k) {
         const auto &a = m_face_all[k];
-        tot[k] = {a[0], a[1], a[3], a[4]}, dyn[k] = {a[0], a[1] - a[2], a[3], a[4]};
+        tot[k] = {a[0], a[1], a[3], a[4]};
       }
-      integrate_force(dyn, &v[0], &v[1]);
       integrate_force(tot, &v[2], &v[3]);
-      if (!p.has_level) {
-        // without a still-water level the dynamic force is relative to the first sample
-        if (!m_sampled) pr.ref = v[2], pr.ref2 = v[3];
-        v[0] = v[2] - pr.ref, v[1] = v[3] - pr.ref2;
-      }
+      // the dynamic force integrates p - p(0): the total minus the first sample's total
+      if (!m_sampled) pr.ref = v[2], pr.ref2 = v[3];
+      v[0] = v[2] - pr.ref, v[1] = v[3] - pr.ref2;
       break;
     }
     case Type::overtopping: {

@@ -164,9 +164,8 @@ struct ProbeSpec {
   Point point{0, 0};   ///< pressure: sample point (resolved from face + x/fraction if those are given)
   std::string face;    ///< pressure (on a face), force: a geometry face name
   double fraction = -1; ///< pressure on a face: position along it by length, 0..1 (-1: use x)
-  double level = 0;    ///< still-water level for dynamic pressure and eta (flume depth)
+  double level = 0;    ///< still-water level for eta and run-up (flume depth)
   bool has_level = false;
-  double wet_until = 1e300; ///< still water reaches x < wet_until (the shoreline); beyond, p(0) = 0
   std::vector<Point> points; ///< force: the face polyline (resolved from face)
   double x_min = 0, x_max = 0; ///< runup: the shoreline search range
   double x = 0.0;      ///< column_height, gauge: strip centre; overtopping: crest line; pressure on a face

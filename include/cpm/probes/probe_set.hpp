@@ -5,9 +5,9 @@
 /// Types and columns (sign conventions in docs/seawall.md):
 ///   front .x, column_height .h, kinetic_energy .ke, volume .volume (the dam-break set);
 ///   gauge .eta (surface above still water) and .depth (above the local bed; 0 when dry);
-///   pressure .p and .pdyn (p minus the still-water hydrostatic pressure, or minus the first
-///     sample when the case has no still-water level);
-///   force .FH .FV (dynamic) and .FH_total .FV_total, by the water on the face, +x landward, +z up;
+///   pressure .p and .pdyn = p - p(0), p(0) the first sample (the still state as resolved);
+///   force .FH .FV (dynamic: minus the first sample) and .FH_total .FV_total, by the water on the
+///     face, +x landward, +z up;
 ///   overtopping .volume (net volume that crossed the line, counted particle by particle each
 ///     step), .discharge, .landward (volume now landward), .removed (volume removed landward),
 ///     .ke (sum 0.5 m v^2 landward) and .ke_density (its mean 0.5 rho v^2);
@@ -32,7 +32,7 @@ bool gauge_surface(const std::vector<Real> &bin_top, Real bed, Real *surface);
 /// (arc position s, pressure p, unit normal into the fluid), trapezoidal between samples.
 void integrate_force(std::vector<std::array<Real, 4>> &samples_s_p_nx_ny, Real *fx, Real *fy);
 
-/// Samples along a face (s, p, p(0), nx, ny), p = NaN where the wall particle is dry: sorted by
+/// Samples along a face (s, p, unused, nx, ny), p = NaN where the wall particle is dry: sorted by
 /// s; dry samples become air (p = 0), except a face end under water next to two wet samples,
 /// which takes their linear extrapolation (a concave corner's wall particle is flagged dry).
 void fill_face_pressure(std::vector<std::array<Real, 5>> &samples);
@@ -69,11 +69,6 @@ private:
     Real ke_peak = 0, ke_density_at_peak = 0; ///< overtopping
     std::vector<Real> face_s; ///< force: cumulative arc length at the face vertices
   };
-  /// p(0) of the still water at (x, z): hydrostatic seaward of the shoreline, 0 on the dry side.
-  Real still_pressure(const casefile::ProbeSpec &p, Real x, Real z) const
-  {
-    return x < p.wet_until ? m_rho * m_g * std::max(p.level - z, Real(0)) : Real(0);
-  }
   std::vector<Probe> m_probes;
   std::vector<casefile::WallSpec> m_walls;
   std::vector<casefile::Point> m_profile;

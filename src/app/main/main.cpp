@@ -70,13 +70,13 @@ PetscErrorCode calibrate(int argc, char **argv, double *input_height, std::strin
     }
     const double measured = trial.probe_max(gauge + ".eta");
     const double err = measured / target - 1.0;
-    trials << (it ? ", " : "") << "{\"input_height\": " << h_in << ", \"crest\": " << measured << ", \"error\": " << err << "}";
+    trials << (it ? ", " : "") << "{\"input_height\": " << num(h_in) << ", \"crest\": " << num(measured) << ", \"error\": " << num(err) << "}";
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "calibration %d: input H %.6g m gives crest %.6g m at %s (%+.2f%% of the target %.6g m)\n", it, h_in, measured, gauge.c_str(),
                           100 * err, target));
     const bool done = std::fabs(err) <= tol;
     if (done || it + 1 >= max_it || measured <= 0) {
       std::ostringstream o;
-      o << "{\"gauge\": \"" << gauge << "\", \"target\": " << target << ", \"input_height\": " << h_in << ", \"correction\": " << h_in / target
+      o << "{\"gauge\": \"" << gauge << "\", \"target\": " << num(target) << ", \"input_height\": " << num(h_in) << ", \"correction\": " << num(h_in / target)
         << ", \"converged\": " << (done ? "true" : "false") << ", \"trials\": [" << trials.str() << "]}";
       *note = o.str();
       *input_height = h_in;
