@@ -31,12 +31,14 @@ if(NOT CPM_PETSC_HYPRE)
   message(FATAL_ERROR "PETSc at ${PETSC_INCLUDE_DIRS} was built without hypre (PETSC_HAVE_HYPRE missing); cpm-petsc needs hypre BoomerAMG")
 endif()
 
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CPM_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CPM_GIT_SHA)
-  set(CPM_GIT_SHA "unknown")
-endif()
-configure_file(include/cpm/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/cpm/core/version.hpp @ONLY)
+# the git revision is taken at every build (cmake/version.cmake), not frozen at configure time
+set(CPM_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/cpm/core/version.hpp)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CPM_VERSION_HEADER} -DVERSION=${PROJECT_VERSION}
+                -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(cpm_version ALL
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CPM_VERSION_HEADER} -DVERSION=${PROJECT_VERSION}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+                  BYPRODUCTS ${CPM_VERSION_HEADER} COMMENT "" VERBATIM)
 
 add_subdirectory(src)
 if(CPM_ENABLE_TESTING)

@@ -26,6 +26,7 @@ target_include_directories(cpm_core PUBLIC ${HDF5_INCLUDE_DIRS})
 cpm_module(io DEPS cpm_probes ${HDF5_C_LIBRARIES})
 target_include_directories(cpm_io PUBLIC ${HDF5_INCLUDE_DIRS})
 cpm_module(app DEPS cpm_io cpm_probes cpm_time cpm_case)
+add_dependencies(cpm_app cpm_version)
 
 add_executable(cpm_petsc app/main/main.cpp)
 target_link_libraries(cpm_petsc PRIVATE cpm_app)

@@ -12,11 +12,27 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <csignal>
+#include <ctime>
+#include <hdf5.h>
 #include <sys/resource.h>
+#include <unistd.h>
+#include <hypre/HYPRE_config.h>
 
 namespace cpm::app {
 
 namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+
+std::string utc_now()
+{
+  char buf[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buf;
+}
+
 std::string json_escape(const std::string &s)
 {
   std::string o;
@@ -38,10 +54,20 @@ std::string num(double v)
 }
 } // namespace
 
+void install_signal_handlers()
+{
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGTERM, SIGINT, SIGUSR1}) sigaction(sig, &sa, nullptr);
+}
+
 PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
 {
   char case_path[PETSC_MAX_PATH_LEN] = "", out_dir[PETSC_MAX_PATH_LEN] = "";
   PetscBool has_case = PETSC_FALSE, has_out = PETSC_FALSE;
+  char restart[PETSC_MAX_PATH_LEN] = "";
+  PetscBool has_restart = PETSC_FALSE;
   PetscFunctionBeginUser;
   PetscOptionsBegin(m_comm, nullptr, "cpm-petsc application options", "CPM");
   PetscCall(PetscOptionsString("-case", "case file (YAML)", "Simulation::setup", case_path, case_path, sizeof case_path, &has_case));
@@ -50,9 +76,25 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsString("-set", "override a case key: -set key.path=value (repeatable)", "Simulation::setup", last_set, last_set, sizeof last_set, nullptr));
   PetscCall(PetscOptionsInt("-cpm_max_steps", "stop after this many steps", "Simulation::run", m_max_steps, &m_max_steps, nullptr));
   PetscCall(PetscOptionsBool("-cpm_monitor", "one-line progress monitor", "Simulation::run", m_monitor, &m_monitor, nullptr));
+  PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
+  PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
+                            &m_kill_in_checkpoint, nullptr));
   PetscOptionsEnd();
   *input_ok = false;
-  if (!has_case) {
+  for (int a = 0; a < argc; ++a) m_command_line += (a ? " " : "") + std::string(argv[a]);
+  if (has_restart && has_case) {
+    PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: -restart continues the checkpoint's own case; drop -case (change keys such as time.end with -set)\n"));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+  std::string text, error;
+  if (has_restart) {
+    m_restart_path = restart;
+    PetscCall(io::read_checkpoint_state(m_comm, m_restart_path, &m_restart, &m_restart_ranks));
+    text = m_restart.strings["case_yaml"];
+    std::snprintf(case_path, sizeof case_path, "%s", (m_restart_path + " (its case)").c_str());
+    const auto slash = m_restart_path.find_last_of('/');
+    m_restart_dir = slash == std::string::npos ? "." : m_restart_path.substr(0, slash);
+  } else if (!has_case) {
     PetscBool help;
     PetscCall(PetscOptionsHasHelp(nullptr, &help));
     if (!help) PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: no case given; usage: mpirun -n N cpm_petsc -case FILE.yaml [-out DIR] [-set key.path=value ...] [PETSc options]\n"));
@@ -65,9 +107,8 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   overrides.insert(overrides.end(), m_extra_overrides.begin(), m_extra_overrides.end());
 
   // rank 0 reads the file; every rank parses the same text
-  std::string text, error;
   int ok = 1;
-  if (m_rank == 0) ok = casefile::read_case_file(case_path, &text, &error) ? 1 : 0;
+  if (m_rank == 0 && !has_restart) ok = casefile::read_case_file(case_path, &text, &error) ? 1 : 0;
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, m_comm));
   if (!ok) {
     PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s\n", error.c_str()));
@@ -84,6 +125,10 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   m_spec = result.spec;
+  if (has_restart) {
+    m_spec.source_file = m_restart.strings["case_file"];
+    if (!has_out) m_spec.output.dir = m_restart_dir;
+  }
   if (has_out) m_spec.output.dir = out_dir;
   if (!m_out_suffix.empty()) m_spec.output.dir += m_out_suffix;
   m_resolved_yaml = casefile::to_yaml(m_spec);
@@ -158,13 +203,16 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   PetscCall(read_case(argc, argv, input_ok));
   if (!*input_ok) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscLogStagePush(events::stage_setup));
+  m_started = utc_now();
   if (m_rank == 0) {
     std::error_code ec;
     std::filesystem::create_directories(m_out + "/snapshots", ec);
     std::ofstream(m_out + "/resolved_case.yaml") << m_resolved_yaml;
   }
   PetscCallMPI(MPI_Barrier(m_comm));
-  PetscCall(create_particles());
+  m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
+  if (m_restart_path.empty()) PetscCall(create_particles());
+  else PetscCall(restore_particles());
   m_probes.setup(m_spec, m_integ);
   if (m_spec.wave.type != casefile::WaveSpec::Type::none) {
     const Real z0 = m_spec.flume.profile.front()[1];
@@ -172,21 +220,193 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
     if (m_spec.wave.has_time_origin)
       m_time_origin = m_integ.paddle() ? m_integ.paddle()->crest_time(m_spec.wave.time_origin_x) : (m_spec.wave.time_origin_x - m_spec.wave.crest_x) / m_wave.c();
   }
-  m_snapshots.setup(m_out);
+  m_snapshots.setup(m_out, m_spec.output.fields, m_spec.output.compression,
+                    {{"case", m_spec.name}, {"version", version_string}, {"git_sha", git_sha}, {"ranks", std::to_string(m_size)}});
   m_ctx.dt = m_spec.time.dt;
-  PetscCall(m_integ.refresh_geometry());
+  m_next_checkpoint = m_spec.output.checkpoint_interval;
+  // a continued run starts from the saved state exactly: no geometry refresh (it would reorder
+  // the particles and the continuation would no longer equal the uninterrupted run)
+  if (m_restart_path.empty()) PetscCall(m_integ.refresh_geometry());
+  else PetscCall(restore_run_state());
   PetscCall(PetscLogStagePop());
-  if (m_rank == 0) {
-    m_csv = std::fopen((m_out + "/timeseries.csv").c_str(), "w");
-    if (m_csv) {
-      std::fprintf(m_csv, "t,%sstep,dt,ppe_iterations,fluid,removed%s", m_spec.wave.has_time_origin ? "t_lab," : "", m_integ.paddle() ? ",paddle.x,paddle.u" : "");
-      for (const auto &n : m_probes.names()) std::fprintf(m_csv, ",%s", n.c_str());
-      std::fprintf(m_csv, "\n");
-    }
-  }
-  PetscCall(collective_check(m_comm, m_rank == 0 && !m_csv, "cannot write " + m_out + "/timeseries.csv", PETSC_ERR_FILE_OPEN));
+  PetscCall(open_timeseries());
+  m_last_checkpoint_wall = MPI_Wtime();
   PetscCall(PetscPrintf(m_comm, "cpm-petsc %s (%s): case %s on %d rank(s): %lld fluid, %lld wall, %lld dummy particles, l0 = %g, output in %s\n", version_string,
                         git_sha, m_spec.name.c_str(), m_size, m_counts[0], m_counts[1], m_counts[2], (double)m_spec.resolution.l0, m_out.c_str()));
+  if (!m_restart_path.empty())
+    PetscCall(PetscPrintf(m_comm, "continuing from %s (written by %d rank(s)) at step %" PetscInt_FMT ", t = %g\n", m_restart_path.c_str(), m_restart_ranks, m_ctx.step,
+                          (double)m_ctx.t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::restore_particles()
+{
+  PetscFunctionBeginUser;
+  // the same rank count continues with each rank's own particles, in order, and the same cuts
+  // (bitwise continuation); another rank count re-cuts the slabs from all particles
+  const bool same = m_restart_ranks == m_size;
+  std::vector<particles::ParticleRecord> recs;
+  PetscCall(io::read_checkpoint_particles(m_comm, m_restart_path, same, &recs));
+  decomp::SlabPartition slabs;
+  if (same) {
+    slabs.set_cuts(m_restart.real_arrays["cuts"]);
+    PetscCheck((int)slabs.cuts().size() == m_size + 1, m_comm, PETSC_ERR_FILE_UNEXPECTED, "-restart %s: /state/cuts has %d entries for %d ranks", m_restart_path.c_str(),
+               (int)slabs.cuts().size(), m_size);
+  } else {
+    std::vector<Real> xs(recs.size()), ws(recs.size());
+    for (std::size_t k = 0; k < recs.size(); ++k) xs[k] = recs[k].x, ws[k] = recs[k].kind == (int)Kind::fluid ? 1.0 : recs[k].kind == (int)Kind::wall ? 0.6 : 0.2;
+    slabs.set_balanced(m_size, xs, ws);
+  }
+  auto &ps = m_integ.particles;
+  for (const auto &r : recs)
+    if (same || slabs.owner(r.x) == m_rank) ps.push_back(r);
+  m_counts[0] = m_restart.ints["particles_fluid"], m_counts[1] = m_restart.ints["particles_wall"], m_counts[2] = m_restart.ints["particles_dummy"];
+  PetscCall(m_integ.setup(m_comm, m_spec, slabs));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::restore_run_state()
+{
+  auto &S = m_restart;
+  PetscFunctionBeginUser;
+  PetscCheck(m_probes.set_memory(S.real_arrays["probe_memory"]), m_comm, PETSC_ERR_FILE_UNEXPECTED,
+             "-restart %s: the case's probes do not match the checkpoint's (probes cannot be changed on a restart)", m_restart_path.c_str());
+  std::vector<long long> lines = S.int_arrays["line_counters"];
+  if (m_rank != 0) std::fill(lines.begin(), lines.end(), 0LL); // totals live on rank 0
+  m_integ.set_line_counters(lines);
+  m_ctx.step = (PetscInt)S.ints["step"];
+  m_ctx.t = S.reals["t"], m_ctx.dt = S.reals["dt"], m_ctx.v_max = S.reals["v_max"];
+  m_ctx.removed_total = (PetscInt)S.ints["removed_total"], m_ctx.penetrations_total = (PetscInt)S.ints["penetrations_total"];
+  m_ctx.cfl_breaches = (PetscInt)S.ints["cfl_breaches"];
+  m_ctx.wall_pushes = m_rank == 0 ? (PetscInt)S.ints["wall_pushes"] : 0;
+  m_integ.set_body_time(m_ctx.t);
+  m_next_sample = S.reals["next_sample"], m_next_snapshot = S.reals["next_snapshot"];
+  if (S.reals.count("next_checkpoint") && m_spec.output.checkpoint_interval > 0) {
+    m_next_checkpoint = S.reals["next_checkpoint"];
+    while (m_next_checkpoint <= m_ctx.t) m_next_checkpoint += m_spec.output.checkpoint_interval;
+  }
+  m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
+  m_ppe_rows_total = S.ints["ppe_rows_total"];
+  m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
+  m_dry_contact = S.ints["dry_contact"];
+  m_csv_rows = S.ints["timeseries_rows"];
+  m_wall_before = S.reals["wall_time_total"];
+  m_segment = S.ints["segment"] + 1;
+  if (m_calibration_note.empty()) m_calibration_note = S.strings["calibration_note"];
+  // the snapshot index continues only where the earlier snapshots are (the same directory)
+  std::vector<io::SnapshotWriter::Entry> hist;
+  const auto &hs = S.int_arrays["snapshot_step"], &hn = S.int_arrays["snapshot_n"];
+  const auto &ht = S.real_arrays["snapshot_t"];
+  std::error_code ec;
+  const bool same_dir = std::filesystem::equivalent(m_out, m_restart_dir, ec);
+  for (std::size_t k = 0; same_dir && k < hs.size() && k < hn.size() && k < ht.size(); ++k)
+    if (hs[k] <= m_ctx.step) hist.push_back({(PetscInt)hs[k], ht[k], hn[k]});
+  m_snapshots.set_history(hist);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::open_timeseries()
+{
+  PetscFunctionBeginUser;
+  std::string why;
+  const std::string path = m_out + "/timeseries.csv";
+  if (m_rank == 0) {
+    std::vector<std::string> cols = {"t"};
+    if (m_spec.wave.has_time_origin) cols.push_back("t_lab");
+    cols.insert(cols.end(), {"step", "dt", "ppe_iterations", "fluid", "removed"});
+    if (m_integ.paddle()) cols.insert(cols.end(), {"paddle.x", "paddle.u"});
+    cols.insert(cols.end(), m_probes.names().begin(), m_probes.names().end());
+    m_runfile.setup(m_out + "/run.h5", cols);
+    if (m_restart_path.empty()) {
+      m_csv = std::fopen(path.c_str(), "w");
+      for (std::size_t c = 0; m_csv && c < cols.size(); ++c) std::fprintf(m_csv, "%s%s", c ? "," : "", cols[c].c_str());
+      if (m_csv) std::fprintf(m_csv, "\n");
+      else why = "cannot write " + path;
+    } else if (!m_runfile.load(m_restart_dir + "/run.h5", (std::size_t)m_csv_rows, &why) && std::filesystem::exists(m_restart_dir + "/run.h5")) {
+      why = "-restart: " + why;
+    } else {
+      why.clear(); // without an earlier run.h5 its rows come from the CSV below (9 digits)
+      // keep the header and the rows up to the checkpoint; rows the interrupted run wrote after
+      // it are written again by the continuation
+      std::ifstream in(m_restart_dir + "/timeseries.csv");
+      std::string line, kept;
+      long long rows = -1;
+      const bool from_csv = m_runfile.rows() == 0;
+      while (rows < m_csv_rows && std::getline(in, line)) {
+        kept += line + "\n", ++rows;
+        if (from_csv && rows > 0) {
+          m_row.clear();
+          std::istringstream cells(line);
+          for (std::string cell; std::getline(cells, cell, ',');) m_row.push_back(std::strtod(cell.c_str(), nullptr));
+          m_runfile.append(m_row);
+        }
+      }
+      in.close();
+      if (rows < m_csv_rows) {
+        why = "-restart: " + m_restart_dir + "/timeseries.csv has " + std::to_string(std::max(rows, 0LL)) + " rows; the checkpoint needs its first " +
+              std::to_string(m_csv_rows);
+      } else {
+        const std::string tmp = path + ".tmp";
+        std::ofstream(tmp) << kept;
+        std::error_code ec;
+        std::filesystem::rename(tmp, path, ec);
+        m_csv = ec ? nullptr : std::fopen(path.c_str(), "a");
+        if (!m_csv) why = "cannot write " + path;
+      }
+    }
+  }
+  PetscCall(collective_check(m_comm, !why.empty(), why, PETSC_ERR_FILE_OPEN));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::vector<long long> &lines_local, io::RunState *st)
+{
+  PetscFunctionBeginUser;
+  io::RunState &S = *st;
+  std::vector<long long> lines(lines_local.size());
+  PetscCallMPI(MPI_Allreduce(lines_local.data(), lines.data(), (int)lines.size(), MPI_LONG_LONG, MPI_SUM, m_comm));
+  long long pushes = ctx.wall_pushes, pushes_total = 0;
+  PetscCallMPI(MPI_Allreduce(&pushes, &pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
+  S.strings["case_yaml"] = m_resolved_yaml;
+  S.strings["case_file"] = m_spec.source_file;
+  S.strings["version"] = version_string, S.strings["git_sha"] = git_sha;
+  S.strings["calibration_note"] = m_calibration_note;
+  S.strings["written"] = utc_now();
+  S.ints["step"] = ctx.step, S.ints["removed_total"] = ctx.removed_total, S.ints["penetrations_total"] = ctx.penetrations_total;
+  S.ints["cfl_breaches"] = ctx.cfl_breaches, S.ints["wall_pushes"] = pushes_total;
+  S.reals["t"] = ctx.t, S.reals["dt"] = ctx.dt, S.reals["v_max"] = ctx.v_max;
+  S.reals["next_sample"] = m_next_sample, S.reals["next_snapshot"] = m_next_snapshot, S.reals["next_checkpoint"] = m_next_checkpoint;
+  S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
+  S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
+  S.ints["ppe_rows_total"] = m_ppe_rows_total;
+  S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
+  S.ints["dry_contact"] = m_dry_contact;
+  S.ints["timeseries_rows"] = m_csv_rows, S.ints["segment"] = m_segment, S.ints["ranks"] = m_size;
+  // every rank measures its own clock; rank 0's is the run's
+  double wall = m_wall_before + (MPI_Wtime() - m_run_start);
+  PetscCallMPI(MPI_Bcast(&wall, 1, MPI_DOUBLE, 0, m_comm));
+  S.reals["wall_time_total"] = wall;
+  S.real_arrays["cuts"] = m_integ.slabs().cuts();
+  S.real_arrays["probe_memory"] = m_probes.memory();
+  S.int_arrays["line_counters"] = lines;
+  auto &hs = S.int_arrays["snapshot_step"], &hn = S.int_arrays["snapshot_n"];
+  auto &ht = S.real_arrays["snapshot_t"];
+  for (const auto &e : m_snapshots.history()) hs.push_back(e.step), hn.push_back(e.n), ht.push_back(e.t);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::checkpoint(const std::string &file, const particles::ParticleStore &ps, const time::StepContext &ctx, const std::vector<long long> &lines_local)
+{
+  PetscFunctionBeginUser;
+  io::RunState st;
+  PetscCall(make_state(ctx, lines_local, &st));
+  // run.h5 first: it must hold at least the rows the checkpoint counts when a crash comes between
+  const bool ok = m_rank != 0 || m_runfile.write(m_spec.name, "running", provenance_json(), "{}", m_resolved_yaml);
+  PetscCall(collective_check(m_comm, !ok, "cannot write " + m_out + "/run.h5", PETSC_ERR_FILE_WRITE));
+  io::CheckpointOptions opt;
+  opt.kill_before_rename = ++m_checkpoints == m_kill_in_checkpoint;
+  PetscCall(io::write_checkpoint(m_comm, m_out + "/" + file, ps, st, opt));
+  m_last_checkpoint_wall = MPI_Wtime();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -207,7 +427,16 @@ PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
       for (Real v : m_probes.values()) std::fprintf(m_csv, ",%.9g", (double)v);
       std::fprintf(m_csv, "\n");
       std::fflush(m_csv);
+      // the same row at full precision for run.h5
+      m_row.clear();
+      m_row.push_back(m_ctx.t);
+      if (m_spec.wave.has_time_origin) m_row.push_back(m_ctx.t - m_time_origin);
+      m_row.insert(m_row.end(), {(double)m_ctx.step, m_ctx.dt, (double)m_ctx.ppe.iterations, (double)n_fluid, (double)m_ctx.removed_total});
+      if (m_integ.paddle()) m_row.insert(m_row.end(), {m_integ.paddle_position(m_ctx.t), m_integ.paddle_velocity(m_ctx.t)});
+      m_row.insert(m_row.end(), m_probes.values().begin(), m_probes.values().end());
+      m_runfile.append(m_row);
     }
+    ++m_csv_rows;
     // interval 0 means every step: the next sample is due at once
     const Real every = m_spec.output.timeseries_interval;
     if (every > 0)
@@ -216,7 +445,7 @@ PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
   const bool periodic = m_spec.output.snapshot_interval > 0 && m_ctx.t + eps >= m_next_snapshot;
   if (force_snapshot || periodic) {
     PetscCall(PetscLogStagePush(events::stage_output));
-    PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
+    PetscCall(m_snapshots.write(m_comm, m_integ.particles, &m_integ.density(), m_ctx.step, m_ctx.t));
     PetscCall(PetscLogStagePop());
     if (m_spec.output.snapshot_interval > 0)
       while (m_next_snapshot <= m_ctx.t + eps) m_next_snapshot += m_spec.output.snapshot_interval;
@@ -241,11 +470,19 @@ PetscErrorCode Simulation::run()
 {
   PetscFunctionBeginUser;
   const double wall_start = MPI_Wtime();
+  m_run_start = wall_start;
   PetscCall(PetscLogStagePush(events::stage_timeloop));
-  PetscCall(sample_and_write(true));
+  // a continuation's first state is the checkpoint's, already sampled and written by the run it continues
+  if (m_restart_path.empty()) PetscCall(sample_and_write(true));
   PetscErrorCode ierr = PETSC_SUCCESS;
+  bool interrupted = false;
+  const Real eps = 1e-9 * m_spec.time.dt;
   while (m_ctx.t < m_spec.time.end * (1 - 1e-12) && (m_max_steps < 0 || m_ctx.step < m_max_steps)) {
     long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
+    // the state at the start of the step, kept for checkpoint_before_failure.h5
+    m_good = m_integ.particles;
+    m_good_ctx = m_ctx;
+    m_good_lines = m_integ.line_counters();
     // PETSc's default handler ends every rank but 0 on a collective error; return instead, so all
     // ranks write the failure summary and the last state together
     PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
@@ -268,7 +505,7 @@ PetscErrorCode Simulation::run()
     }
     if (ierr || m_ctx.dt <= 0) break;
     PetscCallMPI(MPI_Allreduce(&n_local, &n_global, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
-    m_particle_steps += n_global;
+    m_particle_steps += n_global, m_segment_particle_steps += n_global;
     m_ppe_its_total += m_ctx.ppe.iterations;
     m_ppe_its_max = std::max<long long>(m_ppe_its_max, m_ctx.ppe.iterations);
     m_ppe_rows_total += m_ctx.ppe.rows_global;
@@ -276,6 +513,17 @@ PetscErrorCode Simulation::run()
     m_dry_contact += m_ctx.dry_contact;
     PetscCall(sample_and_write(false));
     PetscCall(monitor(wall_start));
+    // a signal, or rank 0's wall clock, decides for all ranks together
+    int due[2] = {g_signal != 0, m_rank == 0 && m_spec.output.checkpoint_wall_interval > 0 && MPI_Wtime() - m_last_checkpoint_wall >= m_spec.output.checkpoint_wall_interval};
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, due, 2, MPI_INT, MPI_MAX, m_comm));
+    const bool sim_due = m_spec.output.checkpoint_interval > 0 && m_ctx.t + eps >= m_next_checkpoint;
+    if (sim_due)
+      while (m_next_checkpoint <= m_ctx.t + eps) m_next_checkpoint += m_spec.output.checkpoint_interval;
+    if (due[0]) {
+      interrupted = true;
+      break;
+    }
+    if (due[1] || sim_due) PetscCall(checkpoint("checkpoint.h5", m_integ.particles, m_ctx, m_integ.line_counters()));
   }
   PetscCall(PetscLogStagePop());
   const double wall = MPI_Wtime() - wall_start;
@@ -286,14 +534,59 @@ PetscErrorCode Simulation::run()
     m_status = "failed";
     m_failure = specific ? specific : (text ? text : "unknown error");
     PetscCall(PetscPrintf(m_comm, "cpm_petsc: run FAILED at step %" PetscInt_FMT ", t = %g: %s\n", m_ctx.step, (double)m_ctx.t, m_failure.c_str()));
+    // the failing step's starting state, to continue from with other settings; checkpoint.h5
+    // (the last periodic one) is left as it was
+    PetscCall(checkpoint("checkpoint_before_failure.h5", m_good, m_good_ctx, m_good_lines));
+    PetscCall(PetscPrintf(m_comm, "cpm_petsc: the state at the start of the failed step is in %s/checkpoint_before_failure.h5\n", m_out.c_str()));
   } else {
-    m_status = "completed";
+    m_status = interrupted ? "interrupted" : "completed";
   }
   // the final (or crash) state is always kept
-  if (m_snapshots.last_step() != m_ctx.step) PetscCall(m_snapshots.write(m_comm, m_integ.particles, m_ctx.step, m_ctx.t));
+  if (m_snapshots.last_step() != m_ctx.step) PetscCall(m_snapshots.write(m_comm, m_integ.particles, &m_integ.density(), m_ctx.step, m_ctx.t));
+  // the end state too, so that a run can be extended (-restart with a later time.end)
+  if (!ierr) PetscCall(checkpoint("checkpoint.h5", m_integ.particles, m_ctx, m_integ.line_counters()));
+  if (interrupted)
+    PetscCall(PetscPrintf(m_comm, "cpm_petsc: signal %d: checkpoint written at step %" PetscInt_FMT ", t = %g; continue with -restart %s/checkpoint.h5\n", (int)g_signal,
+                          m_ctx.step, (double)m_ctx.t, m_out.c_str()));
   if (m_csv) std::fclose(m_csv), m_csv = nullptr;
+  m_ended = utc_now();
   PetscCall(write_summary(wall));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::string Simulation::provenance_json() const
+{
+  // what produced these numbers: code, libraries, machine, the case and the solver options
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  char mpi_lib[MPI_MAX_LIBRARY_VERSION_STRING] = "";
+  int len = 0;
+  MPI_Get_library_version(mpi_lib, &len);
+  std::string mpi(mpi_lib);
+  if (auto nl = mpi.find_first_of("\n,"); nl != std::string::npos) mpi.resize(nl);
+  unsigned h5maj = 0, h5min = 0, h5rel = 0;
+  H5get_libversion(&h5maj, &h5min, &h5rel);
+  char petsc_ver[128] = "";
+  PetscGetVersion(petsc_ver, sizeof petsc_ver);
+  char *opts = nullptr;
+  PetscOptionsGetAll(nullptr, &opts);
+  KSPType ksp_type = nullptr;
+  PCType pc_type = nullptr;
+  PC pc;
+  KSP ksp = const_cast<time::Integrator &>(m_integ).ppe_solver().ksp();
+  if (ksp) {
+    KSPGetType(ksp, &ksp_type);
+    if (!KSPGetPC(ksp, &pc)) PCGetType(pc, &pc_type);
+  }
+  std::ostringstream o;
+  o << "{\"code\": \"cpm-petsc\", \"version\": \"" << version_string << "\", \"git_sha\": \"" << git_sha << "\", \"ranks\": " << m_size
+    << ", \"host\": \"" << json_escape(host) << "\", \"petsc\": \"" << json_escape(petsc_ver) << "\", \"hypre\": \"" << HYPRE_RELEASE_VERSION
+    << "\", \"hdf5\": \"" << h5maj << "." << h5min << "." << h5rel << "\", \"mpi\": \"" << json_escape(mpi) << "\", \"command_line\": \"" << json_escape(m_command_line)
+    << "\", \"petsc_options\": \"" << json_escape(opts ? opts : "") << "\", \"ppe_ksp_type\": \"" << (ksp_type ? ksp_type : "") << "\", \"ppe_pc_type\": \""
+    << (pc_type ? pc_type : "") << "\", \"started\": \"" << m_started << "\", \"ended\": \"" << m_ended << "\", \"status\": \"" << m_status
+    << "\", \"segment\": " << m_segment << ", \"restarted_from\": \"" << json_escape(m_restart_path) << "\", \"resolved_case\": \"resolved_case.yaml\"}";
+  PetscFree(opts);
+  return o.str();
 }
 
 Real Simulation::probe_max(const std::string &column) const
@@ -346,7 +639,7 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
   bool written = true;
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), ppe_solve_time, rss_sum, n_now);
-  PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
+  PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json or run.h5", PETSC_ERR_FILE_WRITE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -358,9 +651,10 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   js << "  \"version\": \"" << version_string << "\",\n  \"git_sha\": \"" << git_sha << "\",\n  \"ranks\": " << m_size << ",\n";
   js << "  \"particles\": {\"fluid\": " << m_counts[0] << ", \"wall\": " << m_counts[1] << ", \"dummy\": " << m_counts[2] << ", \"fluid_final\": " << n_now[0] << "},\n";
   js << "  \"l0\": " << num(m_spec.resolution.l0) << ",\n  \"steps\": " << steps << ",\n  \"t_end\": " << num(m_ctx.t) << ",\n";
-  js << "  \"wall_time_s\": " << num(wall_s) << ",\n";
-  js << "  \"particle_steps_per_s\": " << num(wall_s > 0 ? m_particle_steps / wall_s : 0) << ",\n";
-  js << "  \"particle_steps_per_s_per_core\": " << num(wall_s > 0 ? m_particle_steps / wall_s / m_size : 0) << ",\n";
+  js << "  \"wall_time_s\": " << num(wall_s) << ",\n  \"wall_time_total_s\": " << num(m_wall_before + wall_s) << ",\n";
+  js << "  \"provenance\": " << provenance_json() << ",\n";
+  js << "  \"particle_steps_per_s\": " << num(wall_s > 0 ? m_segment_particle_steps / wall_s : 0) << ",\n";
+  js << "  \"particle_steps_per_s_per_core\": " << num(wall_s > 0 ? m_segment_particle_steps / wall_s / m_size : 0) << ",\n";
   js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0) << "},\n";
@@ -400,8 +694,9 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) return false;
+  if (!m_runfile.write(m_spec.name, m_status, provenance_json(), js.str(), m_resolved_yaml)) return false;
   std::printf("results: steps %lld, t_end %.4g s, wall %.2f s, %.3g particle-steps/s per core, PPE mean %.1f its, status %s\n", steps, (double)m_ctx.t, wall_s,
-              wall_s > 0 ? m_particle_steps / wall_s / m_size : 0.0, steps ? (double)m_ppe_its_total / steps : 0.0, m_status.c_str());
+              wall_s > 0 ? m_segment_particle_steps / wall_s / m_size : 0.0, steps ? (double)m_ppe_its_total / steps : 0.0, m_status.c_str());
   return true;
 }
 

@@ -640,7 +640,8 @@ const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
 const std::vector<std::string> kShifting = {"enabled", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
-const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every"};
+const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every", "fields", "compression", "checkpoint_interval",
+                                         "checkpoint_wall_interval"};
 const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin", "face", "fraction", "points", "x_min", "x_max"};
 const std::vector<std::string> kProbeTypes = {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup"};
 
@@ -1551,6 +1552,26 @@ private:
     opt_number(f, "snapshot_interval", &s.output.snapshot_interval, Range::ge(0));
     opt_number(f, "timeseries_interval", &s.output.timeseries_interval, Range::ge(0));
     opt_integer(f, "monitor_every", &s.output.monitor_every, 0, std::numeric_limits<int>::max());
+    opt_integer(f, "compression", &s.output.compression, 0, 9);
+    opt_number(f, "checkpoint_interval", &s.output.checkpoint_interval, Range::ge(0));
+    opt_number(f, "checkpoint_wall_interval", &s.output.checkpoint_wall_interval, Range::ge(0));
+    if (const Node *n = f.get("fields")) {
+      const auto &allowed = snapshot_field_names();
+      if (n->kind != Node::Kind::seq) {
+        err(n, "output.fields", "expected a list of field names, got " + describe(*n) + " (allowed: " + join_list(allowed) + ")");
+      } else {
+        s.output.fields.clear();
+        for (std::size_t k = 0; k < n->items.size(); ++k) {
+          const std::string path = "output.fields[" + std::to_string(k) + "]";
+          const int i = enumeration(&n->items[k], path, allowed);
+          if (i < 0) continue;
+          if (std::find(s.output.fields.begin(), s.output.fields.end(), allowed[i]) != s.output.fields.end())
+            err(&n->items[k], path, "'" + allowed[i] + "' is listed twice");
+          else
+            s.output.fields.push_back(allowed[i]);
+        }
+      }
+    }
   }
 
   void do_petsc(const Fields &top, CaseSpec &s) {
@@ -1951,6 +1972,12 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  snapshot_interval: " << num_text(s.output.snapshot_interval) << "\n";
     o << "  timeseries_interval: " << num_text(s.output.timeseries_interval) << "\n";
     o << "  monitor_every: " << s.output.monitor_every << "\n";
+    o << "  fields: [";
+    for (std::size_t k = 0; k < s.output.fields.size(); ++k) o << (k ? ", " : "") << s.output.fields[k];
+    o << "]\n";
+    o << "  compression: " << s.output.compression << "\n";
+    o << "  checkpoint_interval: " << num_text(s.output.checkpoint_interval) << "\n";
+    o << "  checkpoint_wall_interval: " << num_text(s.output.checkpoint_wall_interval) << "\n";
     o << "petsc:" << (s.petsc_options.empty() ? " {}" : "") << "\n";
     for (const auto &kv : s.petsc_options) {
       std::string k = kv.first;

@@ -357,4 +357,28 @@ std::vector<std::pair<std::string, Real>> ProbeSet::outcomes(Real bulge_volume, 
   return out;
 }
 
+std::vector<Real> ProbeSet::memory() const
+{
+  std::vector<Real> m{m_sampled ? 1.0 : 0.0, (Real)m_values.size(), (Real)m_probes.size()};
+  const std::size_t nv = m_values.size();
+  for (const auto *v : {&m_values, &m_max, &m_min, &m_first, &m_t_max})
+    for (std::size_t c = 0; c < nv; ++c) m.push_back(c < v->size() ? (*v)[c] : 0.0); // before the first sample they are empty
+  for (const auto &pr : m_probes) m.insert(m.end(), {pr.ref, pr.ref2, pr.last_volume, pr.last_t, pr.ke_peak, pr.ke_density_at_peak});
+  return m;
+}
+
+bool ProbeSet::set_memory(const std::vector<Real> &m)
+{
+  const std::size_t nv = m_values.size(), np = m_probes.size();
+  if (m.size() != 3 + 5 * nv + 6 * np || m[1] != (Real)nv || m[2] != (Real)np) return false;
+  m_sampled = m[0] != 0;
+  std::size_t k = 3;
+  for (auto *v : {&m_values, &m_max, &m_min, &m_first, &m_t_max}) v->assign(m.begin() + k, m.begin() + k + nv), k += nv;
+  for (auto &pr : m_probes) {
+    pr.ref = m[k], pr.ref2 = m[k + 1], pr.last_volume = m[k + 2], pr.last_t = m[k + 3], pr.ke_peak = m[k + 4], pr.ke_density_at_peak = m[k + 5];
+    k += 6;
+  }
+  return true;
+}
+
 } // namespace cpm::probes

@@ -72,6 +72,23 @@ std::size_t Integrator::add_line_counter(Real x_line)
   return m_lines.size() - 1;
 }
 
+std::vector<long long> Integrator::line_counters() const
+{
+  std::vector<long long> v;
+  for (const auto &L : m_lines) v.push_back(L.net), v.push_back(L.removed);
+  return v;
+}
+
+void Integrator::set_line_counters(const std::vector<long long> &v)
+{
+  for (std::size_t q = 0; q < m_lines.size() && 2 * q + 1 < v.size(); ++q) m_lines[q].net = (PetscInt)v[2 * q], m_lines[q].removed = (PetscInt)v[2 * q + 1];
+}
+
+void Integrator::set_body_time(Real t)
+{
+  if (m_paddle) m_walls.set_body_acceleration(1, m_paddle->acceleration(t), 0);
+}
+
 void Integrator::count_crossings()
 {
   ParticleStore &ps = particles;
@@ -285,6 +302,30 @@ void Integrator::pressure_source(Real dt)
   }
 }
 
+void Integrator::update_density()
+{
+  const ParticleStore &ps = particles;
+  m_density.assign(ps.n_owned, m_prm.rho);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    Real n = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+      if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
+      else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
+    }
+    m_density[i] = m_prm.rho * n / m_prm.n0;
+  }
+  m_density_current = true;
+}
+
+const std::vector<Real> &Integrator::density()
+{
+  if (!m_density_current || m_density.size() != particles.n_owned) m_density.assign(particles.n_owned, m_prm.rho);
+  return m_density;
+}
+
 void Integrator::corrector(Real dt)
 {
   ParticleStore &ps = particles;
@@ -451,6 +492,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   ParticleStore &ps = particles;
   const Real dt = ctx.dt;
   PetscFunctionBeginUser;
+  m_density_current = false;
   PetscCall(remove_escaped(ctx));
   PetscCall(decompose(&ctx));
   // The PPE and its stencils live at the predicted positions r* = r + (v + g dt) dt (method.md
@@ -472,6 +514,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   predictor(dt);
   PetscCall(m_halo.update({&m_us, &m_vs}));
   pressure_source(dt);
+  if (m_track_density) update_density();
   PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
 
   PetscCall(m_ppe.assemble(ps, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, m_prm.gx, m_prm.gy, wall_row_mode()));

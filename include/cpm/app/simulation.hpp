@@ -9,10 +9,21 @@
 ///   -set key.path=value       override any case key; repeatable
 ///   -cpm_max_steps N          stop after N steps (testing)
 ///   -cpm_monitor <bool>       one-line progress monitor (default true)
+///   -restart FILE.h5          continue the run saved in a checkpoint (its own case; -set may
+///                             change keys such as time.end); output goes to -out or the
+///                             checkpoint's directory
+///   -cpm_test_kill_in_checkpoint N  testing: SIGKILL inside the N-th checkpoint write
+///
+/// Checkpoints (OUT/checkpoint.h5) are written every output.checkpoint_interval simulated
+/// seconds, every output.checkpoint_wall_interval wall seconds, at the end of the run, and on
+/// SIGTERM, SIGINT or SIGUSR1 (then the run stops with status "interrupted"). When a step fails,
+/// the state at its start goes to OUT/checkpoint_before_failure.h5 and checkpoint.h5 is kept.
 /// Collective on PETSC_COMM_WORLD.
 #pragma once
 #include <cpm/case/case_spec.hpp>
 #include <cpm/geometry/particle_generation.hpp>
+#include <cpm/io/checkpoint.hpp>
+#include <cpm/io/run_file.hpp>
 #include <cpm/io/snapshot_writer.hpp>
 #include <cpm/probes/probe_set.hpp>
 #include <cpm/time/integrator.hpp>
@@ -23,14 +34,20 @@
 
 namespace cpm::app {
 
+/// Process-wide: SIGTERM, SIGINT and SIGUSR1 ask the running simulation to checkpoint and stop at
+/// the end of the current step (clusters send SIGTERM before the time limit). Call after
+/// PetscInitialize, whose own handler would abort instead.
+void install_signal_handlers();
+
 class Simulation {
 public:
   /// \brief Parse the command line and the case, create output and the initial state.
   /// On invalid input, prints every problem to stderr and sets *input_ok = false (no output written).
   PetscErrorCode setup(int argc, char **argv, bool *input_ok);
   PetscErrorCode run();
-  /// \brief Exit status for main: 0 completed, 2 failed numerically.
-  int exit_status() const { return m_status == "completed" ? 0 : 2; }
+  /// \brief Exit status for main: 0 completed, 2 failed numerically, 4 interrupted by a signal
+  /// (after its checkpoint).
+  int exit_status() const { return m_status == "completed" ? 0 : m_status == "interrupted" ? 4 : 2; }
   /// Overrides applied after the command line's -set (the calibration's trial runs), and a
   /// suffix for the output directory. Call before setup().
   void add_overrides(const std::vector<std::string> &ov, const std::string &out_suffix)
@@ -55,6 +72,14 @@ public:
 private:
   PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
   PetscErrorCode create_particles();
+  PetscErrorCode restore_particles();
+  PetscErrorCode restore_run_state();
+  PetscErrorCode open_timeseries();
+  /// The run's state for a checkpoint: the given step context and line counters (this rank's),
+  /// the probes' memory and the application counters. Collective.
+  PetscErrorCode make_state(const time::StepContext &ctx, const std::vector<long long> &lines_local, io::RunState *st);
+  PetscErrorCode checkpoint(const std::string &file, const particles::ParticleStore &ps, const time::StepContext &ctx, const std::vector<long long> &lines_local);
+  std::string provenance_json() const;
   Real initial_pressure(const geometry::GeneratedParticle &g) const;
   PetscErrorCode sample_and_write(bool force_snapshot);
   PetscErrorCode monitor(double wall_start);
@@ -71,11 +96,13 @@ private:
   probes::ProbeSet m_probes;
   io::SnapshotWriter m_snapshots;
   FILE *m_csv = nullptr;
+  io::RunFile m_runfile;    ///< rank 0: run.h5
+  std::vector<double> m_row;
   PetscInt m_max_steps = -1;
   PetscBool m_monitor = PETSC_TRUE;
   Real m_next_snapshot = 0, m_next_sample = 0;
   long long m_counts[3] = {0, 0, 0}; ///< fluid, wall, dummy at t = 0
-  long long m_particle_steps = 0;
+  long long m_particle_steps = 0, m_segment_particle_steps = 0; ///< all segments / this one (throughput)
   long long m_wall_pushes_total = 0;
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
   long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0;
@@ -85,6 +112,21 @@ private:
   std::string m_calibration_note;  ///< JSON object describing the calibration, if one ran
   std::vector<std::string> m_extra_overrides;
   std::string m_out_suffix;
+  // restart and checkpoints
+  std::string m_restart_path, m_restart_dir;
+  io::RunState m_restart;
+  int m_restart_ranks = 0;
+  long long m_segment = 0;           ///< 0: a fresh run; k: the k-th continuation
+  long long m_csv_rows = 0;          ///< data rows in timeseries.csv
+  Real m_next_checkpoint = 0;
+  double m_wall_before = 0;          ///< wall time of the segments before this one
+  double m_last_checkpoint_wall = 0, m_run_start = 0;
+  PetscInt m_kill_in_checkpoint = -1;
+  int m_checkpoints = 0;
+  particles::ParticleStore m_good;   ///< owned particles at the start of the current step
+  time::StepContext m_good_ctx;
+  std::vector<long long> m_good_lines;
+  std::string m_started, m_ended, m_command_line;
 };
 
 } // namespace cpm::app

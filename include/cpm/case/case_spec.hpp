@@ -179,7 +179,18 @@ struct OutputSpec {
   double snapshot_interval = 0.0;   ///< 0: only the first and last states
   double timeseries_interval = 0.0; ///< 0: every step
   int monitor_every = 10;           ///< progress line every N steps (0: never)
+  /// Snapshot datasets besides position (always written); see io/snapshot_writer.hpp.
+  std::vector<std::string> fields = {"velocity", "pressure", "density", "kind", "gid", "free_surface", "owner_rank"};
+  int compression = 0;                  ///< gzip level of snapshot datasets, 0 (none) .. 9
+  double checkpoint_interval = 0.0;     ///< simulated seconds between checkpoints (0: none periodic)
+  double checkpoint_wall_interval = 900.0; ///< wall-clock seconds between checkpoints (0: none periodic)
 };
+/// Snapshot fields a case may ask for.
+inline const std::vector<std::string> &snapshot_field_names()
+{
+  static const std::vector<std::string> names = {"velocity", "pressure", "density", "kind", "gid", "free_surface", "owner_rank"};
+  return names;
+}
 
 struct CaseSpec {
   std::string source_file;

@@ -57,6 +57,11 @@ public:
   /// Named scalar results for summary.json beyond the per-column peaks: overtopping volume, KE,
   /// KE density at the KE peak and their ratios to the incident bulge (if bulge_volume > 0), run-up.
   std::vector<std::pair<std::string, Real>> outcomes(Real bulge_volume, Real bulge_ke) const;
+  /// Everything sampling remembers between samples (values, peaks, references, rates), flat, for
+  /// checkpoints; set_memory() puts it back into a ProbeSet set up from the same case and returns
+  /// false if the layout does not match. Not collective.
+  std::vector<Real> memory() const;
+  bool set_memory(const std::vector<Real> &m);
 
 private:
   struct Probe {

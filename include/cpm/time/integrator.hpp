@@ -65,10 +65,22 @@ public:
   /// (they had crossed); sum over ranks for the total. Not collective.
   PetscInt line_crossings(std::size_t q) const { return m_lines[q].net; }
   PetscInt line_removed(std::size_t q) const { return m_lines[q].removed; }
+  /// This rank's line counters (net and removed of each, in order), to save and to put back
+  /// (a restart gives the global totals to rank 0 and zeros elsewhere). Not collective.
+  std::vector<long long> line_counters() const;
+  void set_line_counters(const std::vector<long long> &v);
+  /// After a restart at time t: the moving bodies' accelerations as the step that reached t left them.
+  void set_body_time(Real t);
   /// The paddle's position, velocity and acceleration at time t (0 without a paddle).
   Real paddle_position(Real t) const { return m_paddle ? m_paddle->position(t) - m_paddle_rest : 0.0; }
   Real paddle_velocity(Real t) const { return m_paddle ? m_paddle->velocity(t) : 0.0; }
   const std::optional<wave::GoringPaddle> &paddle() const { return m_paddle; }
+
+  /// rho n/n0 of each owned particle from the number density at the last step's predicted
+  /// positions (the density kernel of the PPE source); rho for solids and before the first step.
+  /// Computed in every step only after set_track_density(true) (snapshots that write density).
+  const std::vector<Real> &density();
+  void set_track_density(bool on) { m_track_density = on; }
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }
@@ -96,6 +108,7 @@ private:
   void move_bodies(Real t_new, Real dt);
   void keep_off_walls(StepContext &ctx);
   void count_crossings();
+  void update_density();
 
   struct LineCounter {
     Real x;
@@ -122,6 +135,8 @@ private:
   std::vector<std::uint8_t> m_active, m_want, m_keep;
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;
+  std::vector<Real> m_density;
+  bool m_density_current = false, m_track_density = false;
 };
 
 } // namespace cpm::time

@@ -28,6 +28,9 @@ PetscErrorCode calibrate(int argc, char **argv, double *input_height, std::strin
 {
   PetscFunctionBeginUser;
   *input_height = 0, *input_ok = true;
+  PetscBool restart;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-restart", &restart));
+  if (restart) PetscFunctionReturn(PETSC_SUCCESS); // a continuation keeps the calibrated height of its case
   double h_in = 0, target = 0, tol = 0;
   int max_it = 0;
   std::string gauge;
@@ -94,6 +97,7 @@ int main(int argc, char **argv)
   int status = 0;
   PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
   PetscCall(PetscLogDefaultBegin());
+  cpm::app::install_signal_handlers();
   {
     // the scope ends before PetscFinalize, so every PETSc object is destroyed first
     double h_in = 0;

@@ -1,0 +1,27 @@
+# Run at every build (not only at configure time), so the git revision recorded in every output
+# is the one the binary was built from. Rewrites the header only when it changes.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${SRC}
+                OUTPUT_VARIABLE sha OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT sha)
+  set(sha "unknown")
+else()
+  execute_process(COMMAND git status --porcelain --untracked-files=no WORKING_DIRECTORY ${SRC}
+                  OUTPUT_VARIABLE changes OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(changes)
+    set(sha "${sha}-dirty")
+  endif()
+endif()
+set(CPM_GIT_SHA "${sha}")
+set(PROJECT_VERSION "${VERSION}")
+configure_file(${SRC}/include/cpm/core/version.hpp.in ${OUT}.new @ONLY)
+file(READ ${OUT}.new new_text)
+if(EXISTS ${OUT})
+  file(READ ${OUT} old_text)
+else()
+  set(old_text "")
+endif()
+if(NOT new_text STREQUAL old_text)
+  file(RENAME ${OUT}.new ${OUT})
+else()
+  file(REMOVE ${OUT}.new)
+endif()

@@ -1,0 +1,163 @@
+"""Checkpoint and restart (issue 4): a continued run equals the uninterrupted one.
+
+Same rank count: bitwise (particles, pressures, every time series column, the overtopping and
+removal counters). Another rank count: the slabs are cut anew, so the PPE sums run in another
+order and the continuation differs only at solver tolerance. A checkpoint killed mid-write leaves
+the previous one readable, and SIGTERM checkpoints and stops the run with status "interrupted".
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import ENV, EXE, ROOT, run_case
+
+CASES = ROOT / "tests" / "e2e" / "cases"
+T2 = {"resolution.l0": 0.02, "output.snapshot_interval": 0, "time.end": 3.0}
+
+
+def restart(checkpoint: Path, out: Path, ranks: int, extra: list | None = None, check: bool = True) -> subprocess.CompletedProcess:
+    cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", str(EXE), "-restart", str(checkpoint), "-out", str(out),
+           "-set", "output.monitor_every=0", "-ppe_ksp_error_if_not_converged"] + (extra or [])
+    proc = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=1200)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} exited {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def final_snapshot(run: Path) -> dict:
+    snaps = sorted((run / "snapshots").glob("snap_*.h5"))
+    with h5py.File(snaps[-1], "r") as h:
+        return {k: h[k][:] for k in h.keys()} | {"step": int(h.attrs["step"])}
+
+
+def by_gid(s: dict) -> dict:
+    order = np.argsort(s["gid"])
+    return {k: (v[order] if isinstance(v, np.ndarray) else v) for k, v in s.items()}
+
+
+def checkpoint_step(path: Path) -> int:
+    with h5py.File(path, "r") as h:
+        return int(h["state"].attrs["step"])
+
+
+@pytest.fixture(scope="module")
+def t2_runs(tmp_path_factory):
+    """T2 at l0 = 0.02: 60 steps straight, and 30 steps then checkpointed (2 ranks)."""
+    base = tmp_path_factory.mktemp("t2restart")
+    run_case("t2", base / "full", ranks=2, sets=T2, extra=["-cpm_max_steps", "60"])
+    run_case("t2", base / "first", ranks=2, sets=T2, extra=["-cpm_max_steps", "30"])
+    return base
+
+
+def test_same_rank_count_is_bitwise(t2_runs):
+    restart(t2_runs / "first" / "checkpoint.h5", t2_runs / "cont2", 2, ["-cpm_max_steps", "60"])
+    a, c = final_snapshot(t2_runs / "full"), final_snapshot(t2_runs / "cont2")
+    assert a["step"] == c["step"] == 60
+    for k in ("position", "velocity", "pressure", "gid", "kind", "free_surface", "owner_rank", "density"):
+        assert np.array_equal(a[k], c[k]), f"{k} differs after a same-rank-count restart"
+    # the time series of the continuation: the rows up to the checkpoint kept, the rest equal
+    assert (t2_runs / "full" / "timeseries.csv").read_text() == (t2_runs / "cont2" / "timeseries.csv").read_text()
+    sa = json.loads((t2_runs / "full" / "summary.json").read_text())
+    sc = json.loads((t2_runs / "cont2" / "summary.json").read_text())
+    assert sa["results"] == sc["results"]
+    assert sc["provenance"]["segment"] == 1 and sc["provenance"]["restarted_from"].endswith("first/checkpoint.h5")
+    assert sc["steps"] == 60 and sc["particles"] == sa["particles"]
+
+
+@pytest.mark.parametrize("ranks", [1, 3])
+def test_other_rank_count_differs_at_solver_tolerance(t2_runs, ranks):
+    out = t2_runs / f"cont{ranks}"
+    restart(t2_runs / "first" / "checkpoint.h5", out, ranks, ["-cpm_max_steps", "60"])
+    a, c = by_gid(final_snapshot(t2_runs / "full")), by_gid(final_snapshot(out))
+    assert np.array_equal(a["gid"], c["gid"]) and np.array_equal(a["kind"], c["kind"])
+    assert set(np.unique(c["owner_rank"])) == set(range(ranks))
+    # 30 steps of 5e-4 s: velocities change by ~1.5e-2 m/s and positions by ~2e-4 m per step;
+    # the continuation agrees to far below that (measured 1e-9 m, 1e-6 m/s, 2e-3 Pa of 3.3 kPa)
+    assert np.abs(a["position"] - c["position"]).max() < 1e-6
+    assert np.abs(a["velocity"] - c["velocity"]).max() < 1e-4
+    assert np.abs(a["pressure"] - c["pressure"]).max() < 1e-4 * np.abs(a["pressure"]).max()
+    head = (t2_runs / "full" / "timeseries.csv").read_text().splitlines()[0]
+    assert (out / "timeseries.csv").read_text().splitlines()[0] == head
+    ta = np.loadtxt(t2_runs / "full" / "timeseries.csv", delimiter=",", skiprows=1)
+    tc = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
+    assert ta.shape == tc.shape
+    cols = head.split(",")
+    for k, name in enumerate(cols):
+        if name in ("ppe_iterations",):
+            continue
+        scale = max(np.abs(ta[:, k]).max(), 1.0 if name.endswith((".p", ".pdyn")) else 1e-3)
+        assert np.abs(ta[:, k] - tc[:, k]).max() <= 1e-5 * scale, name
+
+
+def test_counters_continue_exactly_through_a_spill(tmp_path):
+    """Overtopping crossings and removals, carried across the restart (2 ranks, bitwise)."""
+    sets = {"time.end": 1.4}
+    run_case(str(CASES / "spill.yaml"), tmp_path / "full", ranks=2, sets=sets)
+    run_case(str(CASES / "spill.yaml"), tmp_path / "first", ranks=2, sets=sets, extra=["-cpm_max_steps", "650"])
+    s_first = json.loads((tmp_path / "first" / "summary.json").read_text())
+    assert s_first["removed_particles"] > 0 and s_first["results"]["weir.volume_final"] > 0, "restart mid-spill"
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "cont", 2)
+    assert (tmp_path / "full" / "timeseries.csv").read_text() == (tmp_path / "cont" / "timeseries.csv").read_text()
+    sa = json.loads((tmp_path / "full" / "summary.json").read_text())
+    sc = json.loads((tmp_path / "cont" / "summary.json").read_text())
+    assert sa["results"] == sc["results"] and sa["removed_particles"] == sc["removed_particles"] > s_first["removed_particles"]
+
+
+def test_kill_while_writing_keeps_the_previous_checkpoint(t2_runs, tmp_path):
+    # checkpoints every 10 steps; the process is killed inside the second write
+    out = tmp_path / "killed"
+    proc = run_case("t2", out, ranks=2, sets=T2 | {"output.checkpoint_interval": 0.005, "time.dt": 5e-4},
+                    extra=["-cpm_max_steps", "60", "-cpm_test_kill_in_checkpoint", "2"], check=False)
+    assert proc.returncode != 0
+    assert (out / "checkpoint.h5.tmp").exists(), "the kill should hit the write"
+    assert checkpoint_step(out / "checkpoint.h5") == 10
+    # the surviving checkpoint continues to the same state as the uninterrupted run
+    restart(out / "checkpoint.h5", tmp_path / "resumed", 2, ["-cpm_max_steps", "60"])
+    a, c = final_snapshot(t2_runs / "full"), final_snapshot(tmp_path / "resumed")
+    assert np.array_equal(a["position"], c["position"]) and np.array_equal(a["pressure"], c["pressure"])
+
+
+def test_sigterm_checkpoints_and_stops(tmp_path):
+    out = tmp_path / "term"
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-case", str(ROOT / "cases" / "t2.yaml"), "-out", str(out),
+           "-set", "resolution.l0=0.02", "-set", "output.snapshot_interval=0", "-set", "output.monitor_every=0",
+           "-set", "output.timeseries_interval=0"]
+    proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    csv = out / "timeseries.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline and (not csv.exists() or len(csv.read_text().splitlines()) < 30):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    log, _ = proc.communicate(timeout=120)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted", log
+    assert "checkpoint written at step" in log
+    step = checkpoint_step(out / "checkpoint.h5")
+    assert step == summary["steps"] >= 29
+    # the interrupted run continues in place to a short end
+    restart(out / "checkpoint.h5", out, 2, ["-cpm_max_steps", str(step + 10)])
+    s2 = json.loads((out / "summary.json").read_text())
+    assert s2["status"] == "completed" and s2["steps"] == step + 10
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1)
+    col = csv.read_text().splitlines()[0].split(",").index("step")
+    assert np.array_equal(rows[:, col], np.arange(0, step + 11)), "one row per step, none lost or repeated"
+
+
+def test_restart_rejects_a_file_that_is_not_a_checkpoint(tmp_path):
+    bad = tmp_path / "not_a_checkpoint.h5"
+    with h5py.File(bad, "w") as h:
+        h["x"] = np.zeros(3)
+    proc = restart(bad, tmp_path / "o", 1, check=False)
+    assert proc.returncode != 0
+    assert "not a cpm-petsc checkpoint" in proc.stderr + proc.stdout
+    missing = restart(tmp_path / "missing.h5", tmp_path / "o2", 1, check=False)
+    assert missing.returncode != 0 and "missing.h5" in missing.stderr + missing.stdout
