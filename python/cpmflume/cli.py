@@ -285,7 +285,7 @@ def cmd_sloshing(args: argparse.Namespace) -> int:
 
 
 def compare_series(a: Run, b: Run, columns: Optional[Sequence[str]] = None,
-                   rtol: float = 1e-3) -> Tuple[bool, List[Dict[str, object]], List[str]]:
+                   rtol: float = 1e-3, atol: float = 0.0) -> Tuple[bool, List[Dict[str, object]], List[str]]:
     """Compare the time series of two runs.
 
     B is interpolated linearly onto A's times. For each column: the max absolute difference and
@@ -299,6 +299,9 @@ def compare_series(a: Run, b: Run, columns: Optional[Sequence[str]] = None,
         Columns to compare. Default: every common column except ``COMPARE_SKIP``.
     rtol : float
         A column passes when its relative L2 difference is <= rtol (and every value is finite).
+    atol : float
+        ... or when its largest absolute difference is <= atol (columns that stay near zero,
+        such as a dry gauge, have no meaningful relative difference).
 
     Returns
     -------
@@ -351,7 +354,7 @@ def compare_series(a: Run, b: Run, columns: Optional[Sequence[str]] = None,
         denom = na if na > 0 else nb
         rel = nd / denom if denom > 0 else 0.0
         max_abs = float(np.max(np.abs(d))) if len(d) else 0.0
-        col_ok = rel <= rtol
+        col_ok = rel <= rtol or max_abs <= atol
         ok = ok and col_ok
         rows.append({"column": c, "max_abs": max_abs, "rel_l2": rel, "ok": col_ok})
     return ok, rows, notes
@@ -362,9 +365,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if not args.rtol >= 0:
         raise CLIError("--rtol must be >= 0")
     a, b = open_run(args.run_a), open_run(args.run_b)
-    ok, rows, notes = compare_series(a, b, _columns(args.columns), rtol=args.rtol)
-    print("A = %s\nB = %s (interpolated onto A's %d times), rtol = %g on the relative L2 difference"
-          % (a.path, b.path, len(a.series["t"]), args.rtol))
+    if not args.atol >= 0:
+        raise CLIError("--atol must be >= 0")
+    ok, rows, notes = compare_series(a, b, _columns(args.columns), rtol=args.rtol, atol=args.atol)
+    print("A = %s\nB = %s (interpolated onto A's %d times), rtol = %g on the relative L2 difference, atol = %g on the largest"
+          % (a.path, b.path, len(a.series["t"]), args.rtol, args.atol))
     if rows:
         print(_table(["column", "max |A-B|", "rel L2", "verdict"],
                      [[r["column"], "%.3e" % r["max_abs"], "%.3e" % r["rel_l2"], "ok" if r["ok"] else "FAIL"]
@@ -404,6 +409,34 @@ def cmd_movie(args: argparse.Namespace) -> int:
     else:
         print("wrote %s" % out)
     return 0
+
+
+def cmd_ppe(args: argparse.Namespace) -> int:
+    """Try KSP/PC choices on a dumped PPE system (petsc4py; run under mpirun for parallel)."""
+    from .ppe import DEFAULT_SOLVERS, compare_solvers
+
+    for path in (args.matrix, args.rhs):
+        if not os.path.exists(path):
+            raise CLIError("%s: no such file (dump it with -ppe_ksp_view_mat binary:A.bin -ppe_ksp_view_rhs binary:b.bin)" % path)
+    options = {}
+    for item in args.option or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise CLIError("--option %r: expected KEY=VALUE (a PETSc option without the leading '-')" % item)
+        options[key.lstrip("-")] = value
+    try:
+        n, nnz, results = compare_solvers(args.matrix, args.rhs, args.solver or DEFAULT_SOLVERS, rtol=args.rtol,
+                                          options=options, max_it=args.max_it)
+    except ValueError as e:
+        raise CLIError(str(e))
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank == 0:
+        print("system: %d rows, %d nonzeros, %d rank(s); rtol %g from x = 0" % (n, nnz, MPI.COMM_WORLD.size, args.rtol))
+        print(_table(["ksp", "pc", "its", "reason", "setup [s]", "solve [s]", "||b-Ax||/||b||"],
+                     [[r.ksp, r.pc, str(r.iterations), r.reason, "%.4f" % r.setup_s, "%.4f" % r.solve_s, "%.2e" % r.residual]
+                      for r in results]))
+    return 0 if all(r.converged for r in results) else 1
 
 
 # ----------------------------------------------------------------------------------------------
@@ -471,6 +504,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--columns", help="comma-separated columns (default: every common column except %s)"
                    % ", ".join(COMPARE_SKIP))
     s.add_argument("--rtol", type=float, default=1e-3, help="tolerance on the relative L2 difference (default 1e-3)")
+    s.add_argument("--atol", type=float, default=0.0, help="a column also passes if max |A-B| <= atol (default 0)")
     s.set_defaults(func=cmd_compare)
 
     s = sub.add_parser("seawall", help="overtopping, pressures, forces of seawall runs; plots on the lab clock")
@@ -487,6 +521,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--fps", type=int, default=10)
     s.add_argument("--frames-dir", help="keep the PNG frames in this directory")
     s.set_defaults(func=cmd_movie)
+
+    s = sub.add_parser("ppe", help="try KSP/PC choices on a dumped PPE matrix and RHS (petsc4py)")
+    s.add_argument("matrix", help="PETSc binary matrix (-ppe_ksp_view_mat binary:A.bin)")
+    s.add_argument("rhs", help="PETSc binary vector (-ppe_ksp_view_rhs binary:b.bin)")
+    s.add_argument("--solver", action="append", help="KSP:PC, repeatable (default: gmres:hypre, bcgs:hypre, fgmres:hypre, gmres:gamg, gmres:asm)")
+    s.add_argument("--option", action="append", help="extra PETSc option KEY=VALUE for every solver, repeatable "
+                   "(e.g. pc_hypre_boomeramg_strong_threshold=0.5)")
+    s.add_argument("--rtol", type=float, default=1e-8)
+    s.add_argument("--max-it", type=int, default=1000)
+    s.set_defaults(func=cmd_ppe)
     return p
 
 

@@ -42,6 +42,10 @@ _COLUMN_NAMES: Dict[str, str] = {
 SNAPSHOT_FIELDS: Dict[str, Tuple[str, str]] = {
     "pressure": ("pressure p [Pa]", "viridis"),
     "speed": ("speed |u| [m/s]", "plasma"),
+    "u": ("horizontal velocity u [m/s]", "RdBu_r"),
+    "v": ("vertical velocity v [m/s]", "RdBu_r"),
+    "density": ("density rho n/n0 [kg/m^3]", "cividis"),
+    "gid": ("particle id", "nipy_spectral"),
     "kind": ("particle kind", "tab10"),
     "free_surface": ("free-surface flag", "coolwarm"),
     "owner_rank": ("owner rank", "tab20"),
@@ -221,12 +225,8 @@ def snapshot_field(snap: Snapshot, field: str) -> np.ndarray:
     numpy.ndarray
         One value per particle.
     """
-    if field == "pressure":
-        return np.asarray(snap.pressure, dtype=float)
-    if field == "speed":
-        return np.hypot(snap.velocity[:, 0], snap.velocity[:, 1])
-    if field in ("kind", "free_surface", "owner_rank"):
-        return np.asarray(getattr(snap, field), dtype=float)
+    if field in SNAPSHOT_FIELDS:
+        return np.asarray(snap.field(field), dtype=float)
     raise ValueError("unknown field %r (allowed: %s)" % (field, ", ".join(SNAPSHOT_FIELDS)))
 
 
@@ -269,7 +269,7 @@ def plot_snapshot(snap: Snapshot, out: str, field: str = "pressure",
     pos = snap.position
     s = _dot_size(len(pos))
     fig, ax = plt.subplots(figsize=(8, 5))
-    if field in ("kind", "owner_rank"):
+    if field in ("kind", "owner_rank", "gid") or snap.kind is None:
         colored = np.ones(len(pos), dtype=bool)
     else:
         colored = snap.kind == 0

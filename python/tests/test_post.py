@@ -51,13 +51,14 @@ def tank_snapshot(h: float = 0.5, l0: float = 0.05, time: float = 0.0, step: int
         "position": pos, "velocity": np.zeros_like(pos), "pressure": p, "kind": kind,
         "gid": np.arange(len(pos), dtype=np.int64), "free_surface": fs,
         "owner_rank": (pos[:, 0] > 0.5).astype(np.int32) % ranks,
+        "density": np.full(len(pos), RHO) * (1.0 - 0.05 * fs),
         "time": time, "step": step,
     }
 
 
 def write_snapshot(path: str, snap: Dict) -> None:
     with h5py.File(path, "w") as f:
-        for k in ("position", "velocity", "pressure", "kind", "gid", "free_surface", "owner_rank"):
+        for k in ("position", "velocity", "pressure", "kind", "gid", "free_surface", "owner_rank", "density"):
             f.create_dataset(k, data=snap[k])
         f.attrs["time"] = snap["time"]
         f.attrs["step"] = snap["step"]

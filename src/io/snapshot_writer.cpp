@@ -42,11 +42,11 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   // chunks of about a rank's share, so that each rank compresses its own rows
   const long long chunk = m_compression > 0 ? std::max<long long>(1024, ng / size + 1) : 0;
   std::vector<double> pos(2 * n), vel(2 * n), p(n), rho(n);
-  std::vector<int> kind(n), fs(n), owner(n, rank);
+  std::vector<int> kind(n), fs(n), owner(n, rank), vertex(n);
   std::vector<long long> gid(n);
   for (std::size_t i = 0; i < n; ++i) {
     pos[2 * i] = ps.x[i], pos[2 * i + 1] = ps.y[i], vel[2 * i] = ps.u[i], vel[2 * i + 1] = ps.v[i], p[i] = ps.p[i];
-    kind[i] = ps.kind[i], fs[i] = ps.free_surface[i], gid[i] = ps.gid[i];
+    kind[i] = ps.kind[i], fs[i] = ps.free_surface[i], gid[i] = ps.gid[i], vertex[i] = (int)(offset + (long long)i);
     if (density) rho[i] = (*density)[i];
   }
   bool ok;
@@ -57,6 +57,8 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
     ok = ok && agree(comm, file.ok());
     const int z = m_compression;
     ok = ok && h5::write_rows(comm, file, "position", H5T_NATIVE_DOUBLE, pos, 2, ng, offset, chunk, z);
+    // the XDMF Polyvertex connectivity (0 .. N-1): readers such as meshio need it explicitly
+    ok = ok && h5::write_rows(comm, file, "vertex_index", H5T_NATIVE_INT, vertex, 1, ng, offset, chunk, z);
     if (wants("velocity")) ok = ok && h5::write_rows(comm, file, "velocity", H5T_NATIVE_DOUBLE, vel, 2, ng, offset, chunk, z);
     if (wants("pressure")) ok = ok && h5::write_rows(comm, file, "pressure", H5T_NATIVE_DOUBLE, p, 1, ng, offset, chunk, z);
     if (wants("density") && density) ok = ok && h5::write_rows(comm, file, "density", H5T_NATIVE_DOUBLE, rho, 1, ng, offset, chunk, z);
@@ -97,7 +99,8 @@ PetscErrorCode SnapshotWriter::write_xdmf(MPI_Comm comm)
     for (const auto &e : m_entries) {
       const std::string file = file_name(e.step);
       f << "<Grid Name=\"step_" << e.step << "\" GridType=\"Uniform\">\n<Time Value=\"" << e.t << "\"/>\n";
-      f << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\"/>\n";
+      f << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n << "\" NodesPerElement=\"1\"><DataItem Dimensions=\"" << e.n
+        << "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << file << ":/vertex_index</DataItem></Topology>\n";
       f << "<Geometry GeometryType=\"XY\"><DataItem Dimensions=\"" << e.n << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << file
         << ":/position</DataItem></Geometry>\n";
       auto attr = [&](const char *name, const char *type, int ncomp, const char *nt, int prec) {

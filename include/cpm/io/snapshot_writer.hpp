@@ -4,7 +4,8 @@
 /// scan of owned counts) under a temporary name and renamed when complete, plus `snapshots.xmf`,
 /// an XDMF temporal collection that ParaView opens.
 ///
-/// Datasets (global particle order = rank order): position (N x 2) always; by output.fields:
+/// Datasets (global particle order = rank order): position (N x 2) and vertex_index (0 .. N-1,
+/// the XDMF Polyvertex connectivity) always; by output.fields:
 /// velocity (N x 2), pressure, density (rho n/n0 from the number density of the last PPE, at the
 /// predicted positions; rho for solids), kind (0 fluid, 1 wall, 2 dummy), gid, free_surface,
 /// owner_rank. Chunked and gzip-compressed at output.compression > 0. Attributes: time, step,
