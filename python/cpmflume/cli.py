@@ -6,6 +6,7 @@ Exit codes: 0 success, 1 a check failed (``compare: FAIL``, no sloshing period f
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import json
 import math
 import os
@@ -439,6 +440,54 @@ def cmd_ppe(args: argparse.Namespace) -> int:
     return 0 if all(r.converged for r in results) else 1
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Sweeps: list, run (locally), slurm (job array), task (one array task), table (aggregate)."""
+    from . import sweep as sw
+
+    try:
+        sweep = sw.load_sweep(args.sweep, out=args.out)
+    except sw.SweepError as e:
+        raise CLIError(str(e))
+    exe = Path(args.exe).resolve() if getattr(args, "exe", None) else sw.DEFAULT_EXE
+    if args.action in ("run", "task", "slurm") and not exe.exists():
+        raise CLIError("%s: not built (run tools/setup.sh)" % exe)
+    if args.action == "list":
+        print(_table(["run", "state", "command"], [[r.name, sw.run_state(sweep, r), " ".join(sw.command(sweep, r, args.ranks, exe))]
+                                                  for r in sweep.runs]))
+        return 0
+    if args.action == "run":
+        res = sw.run_local(sweep, ranks=args.ranks, parallel=args.parallel, exe=exe, only=_columns(args.only) if args.only else None)
+        return 0 if all(v == "done" for v in res.values()) else 1
+    if args.action == "task":
+        if not 0 <= args.index < len(sweep.runs):
+            raise CLIError("--index %d: the sweep has runs 0 .. %d" % (args.index, len(sweep.runs) - 1))
+        r = sweep.runs[args.index]
+        rc, wall = sw.execute(sweep, r, args.ranks, exe, launcher=("srun",) if args.srun else ("mpirun",))
+        state = sw.run_state(sweep, r)
+        print("%s: %s (exit %d, %.1f s)" % (r.name, state, rc, wall))
+        return 0 if state == "done" else 1
+    if args.action == "slurm":
+        script, todo = sw.slurm_script(sweep, args.ranks, args.time, args.partition, exe, extra=args.sbatch or [])
+        print("wrote %s: %d of %d runs to do" % (script, len(todo), len(sweep.runs)))
+        if todo and args.submit:
+            try:
+                job = sw.submit_slurm(script, todo, args.max_parallel)
+            except sw.SweepError as e:
+                raise CLIError(str(e))
+            print("submitted job %s (array %s)" % (job, ",".join(map(str, todo))))
+        return 0
+    # table
+    rows = sw.collect(sweep)
+    out = Path(args.table_dir) if args.table_dir else sweep.out
+    csv_path, md_path = sw.write_tables(rows, out)
+    print(md_path.read_text())
+    print("wrote %s and %s" % (csv_path, md_path))
+    if args.plots:
+        for f in sw.plot_study(rows, out):
+            print("wrote %s" % f)
+    return 0
+
+
 # ----------------------------------------------------------------------------------------------
 
 
@@ -531,6 +580,25 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--rtol", type=float, default=1e-8)
     s.add_argument("--max-it", type=int, default=1000)
     s.set_defaults(func=cmd_ppe)
+
+    s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table (cpmflume/sweep.py)")
+    s.add_argument("action", choices=["list", "run", "slurm", "task", "table"])
+    s.add_argument("sweep", metavar="SWEEP.yaml")
+    s.add_argument("--out", help="sweep directory (default: the file's sweep.out, else out/sweeps/<name>)")
+    s.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (default 1)")
+    s.add_argument("--parallel", type=int, default=1, help="run: runs at a time (default 1)")
+    s.add_argument("--only", help="run: comma-separated run names")
+    s.add_argument("--exe", help="cpm_petsc executable (default build/cpm_petsc)")
+    s.add_argument("--index", type=int, default=-1, help="task: the run's index (SLURM_ARRAY_TASK_ID)")
+    s.add_argument("--srun", action="store_true", help="task: launch with srun instead of mpirun")
+    s.add_argument("--time", default="01:00:00", help="slurm: time limit per task (default 01:00:00)")
+    s.add_argument("--partition", help="slurm: partition")
+    s.add_argument("--max-parallel", type=int, help="slurm: at most this many tasks at once")
+    s.add_argument("--sbatch", action="append", help="slurm: an extra #SBATCH line, repeatable (e.g. --sbatch=--mem=4G)")
+    s.add_argument("--submit", action="store_true", help="slurm: submit with sbatch (else only write the script)")
+    s.add_argument("--table-dir", help="table: where to write table.csv/.md and plots (default: the sweep directory)")
+    s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
+    s.set_defaults(func=cmd_sweep)
     return p
 
 
