@@ -166,7 +166,7 @@ def load_sweep(path: str, out: Optional[str] = None) -> Sweep:
     for key, values in prod.items():
         if not isinstance(values, list) or not values:
             raise SweepError("%s: sweep.product.%s: expected a non-empty list of values" % (path, key))
-        axes.append([(str(key), v, "sweep.product.%s[%d]" % (key, i)) for i, v in enumerate(values)])
+        axes.append([(str(key), v, "%s: sweep.product.%s[%d]" % (path, key, i)) for i, v in enumerate(values)])
     if axes:
         combos.extend([list(c) for c in cartesian(*axes)])
     explicit = s.get("runs") or []
@@ -186,7 +186,7 @@ def load_sweep(path: str, out: Optional[str] = None) -> Sweep:
     for i, entry in enumerate(explicit):
         if not isinstance(entry, dict):
             raise SweepError("%s: sweep.runs[%d]: expected a mapping" % (path, i))
-        items = [(str(k), v, "sweep.runs[%d].%s" % (i, k)) for k, v in entry.items() if k != "name"]
+        items = [(str(k), v, "%s: sweep.runs[%d].%s" % (path, i, k)) for k, v in entry.items() if k != "name"]
         runs.append(build(items, str(entry["name"]) if "name" in entry else None))
     if not runs:
         runs.append(build([]))

@@ -1,0 +1,78 @@
+"""Sweep definitions: expansion, deterministic names, commands and clear errors (no runs here)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cpmflume import sweep as sw
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "s.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_paper_section4_is_the_papers_40_cases():
+    s = sw.load_sweep(str(ROOT / "cases" / "sweeps" / "paper_section4.yaml"))
+    assert len(s.runs) == 40
+    names = [r.name for r in s.runs]
+    assert names[:5] == ["t4_S1", "t4_S2", "t4_S3", "t4_S4", "t4_S5"] and names[-1] == "t9_S5"
+    assert len(set(names)) == 40
+    waves = {Path(r.case).stem for r in s.runs}
+    assert waves == {"t2", "t3", "t4", "t5", "t6", "t7", "t8", "t9"}
+    t2s5 = next(r for r in s.runs if r.name == "t2_S5")
+    assert t2s5.sets["seawall.slope"] == "vertical" and t2s5.sets["resolution.l0"] == "0.02"
+    assert t2s5.values == {"case": "t2", "seawall.slope": "S5"}
+    # the same file expands the same way every time: names and specs are deterministic
+    again = sw.load_sweep(str(ROOT / "cases" / "sweeps" / "paper_section4.yaml"))
+    assert [(r.name, r.spec_hash()) for r in again.runs] == [(r.name, r.spec_hash()) for r in s.runs]
+
+
+def test_product_explicit_runs_and_petsc_options(tmp_path):
+    case = ROOT / "cases" / "t2.yaml"
+    p = write(tmp_path, f"""
+sweep:
+  name: demo
+  case: {case}
+  set: {{resolution.l0: 0.02}}
+  petsc: {{ppe_ksp_type: gmres}}
+  product:
+    wave.height: [0.05, 0.06]
+    petsc.ppe_ksp_rtol: [1e-6, 1e-8]
+  runs:
+    - {{name: fine, resolution.l0: 0.01}}
+""")
+    s = sw.load_sweep(str(p), out=str(tmp_path / "o"))
+    # names follow the values as written in the file
+    assert [r.name for r in s.runs] == ["height-0.05_ppe_ksp_rtol-1e-6", "height-0.05_ppe_ksp_rtol-1e-8",
+                                        "height-0.06_ppe_ksp_rtol-1e-6", "height-0.06_ppe_ksp_rtol-1e-8", "fine"]
+    r = s.runs[1]
+    cmd = sw.command(s, r, ranks=2)
+    assert cmd[:3] == ["mpirun", "-n", "2"] and "-case" in cmd and str(case) in cmd
+    assert "wave.height=0.05" in cmd and "-ppe_ksp_rtol" in cmd and cmd[cmd.index("-ppe_ksp_rtol") + 1] == "1e-8"
+    assert cmd[cmd.index("-ppe_ksp_type") + 1] == "gmres"
+    assert str(tmp_path / "o" / "runs" / r.name) in cmd
+    assert s.runs[-1].sets["resolution.l0"] == "0.01"
+    assert all(sw.run_state(s, x) == "todo" for x in s.runs)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("sweep: {case: t2.yaml, colour: red}", "sweep.colour: unknown key"),
+    ("sweep: {name: 'a b', case: t2.yaml}", "sweep.name"),
+    ("sweep: {name: x}", "sweep.case: missing"),
+    ("sweep: {case: t2.yaml, product: {wave.height: []}}", "sweep.product.wave.height"),
+    ("sweep: {case: nothere.yaml}", "does not exist"),
+    ("sweep: {case: t2.yaml, runs: [{name: a}, {name: a}]}", "both named 'a'"),
+    ("sweep: {case: t2.yaml, product: {seawall.slope: [{set: {seawall.slope: 1}}]}}", "needs 'name'"),
+    ("[1, 2]", "top-level mapping 'sweep:'"),
+])
+def test_bad_sweeps_name_file_and_key(tmp_path, body, message):
+    (tmp_path / "t2.yaml").write_text((ROOT / "cases" / "t2.yaml").read_text())
+    p = write(tmp_path, body)
+    with pytest.raises(sw.SweepError) as e:
+        sw.load_sweep(str(p))
+    assert str(p) in str(e.value) and message in str(e.value)

@@ -1,0 +1,225 @@
+"""Sweeps (issue 5): the local runner (parallel runs, resume, failure isolation, continuing an
+interrupted run from its checkpoint), aggregation, and the Slurm job array on a real single-node
+Slurm cluster started for the test."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import ENV, ROOT
+
+CASES = ROOT / "tests" / "e2e" / "cases"
+PY = "/usr/bin/python3"
+PYENV = dict(ENV, PYTHONPATH=str(ROOT / "python"))
+
+
+def sweep_cli(*args: str, timeout: int = 900) -> subprocess.CompletedProcess:
+    return subprocess.run([PY, "-m", "cpmflume", "sweep", *args], env=PYENV, capture_output=True, text=True, timeout=timeout)
+
+
+def summary(run_dir: Path) -> dict:
+    return json.loads((run_dir / "summary.json").read_text())
+
+
+def test_local_runner_runs_resumes_and_aggregates(tmp_path):
+    out = tmp_path / "tiny"
+    p = sweep_cli("run", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--parallel", "2")
+    assert p.returncode == 0, p.stdout + p.stderr
+    runs = sorted((out / "runs").iterdir())
+    names = sorted(d.name for d in runs if d.is_dir())
+    assert names == ["l0-0.03_ppe_ksp_rtol-1e-06", "l0-0.03_ppe_ksp_rtol-1e-08", "l0-0.04_ppe_ksp_rtol-1e-06", "l0-0.04_ppe_ksp_rtol-1e-08"]
+    for n in names:
+        s = summary(out / "runs" / n)
+        assert s["status"] == "completed" and s["t_end"] == pytest.approx(0.2)
+        assert s["l0"] == float(n.split("_")[0].split("-")[1])
+        rtol = n.split("rtol-")[1]
+        assert f"-ppe_ksp_rtol {rtol}" in s["provenance"]["petsc_options"]
+    assert "[4/4 done, 0 failed]" in p.stdout and "ETA" in p.stdout
+    # resume: nothing to do the second time
+    p = sweep_cli("run", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--parallel", "2")
+    assert p.returncode == 0 and "4 already done, 0 to run" in p.stdout
+    # aggregation: one row per run, numbers from the summaries
+    p = sweep_cli("table", str(CASES / "sweep_tiny.yaml"), "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    import csv
+
+    rows = list(csv.DictReader(open(out / "table.csv")))
+    assert len(rows) == 4 and {r["state"] for r in rows} == {"done"}
+    for r in rows:
+        assert int(r["particles"]) == sum(summary(out / "runs" / r["run"])["particles"][k] for k in ("fluid", "wall", "dummy"))
+    assert (out / "table.md").read_text().count("\n") == 6
+
+
+def test_a_failed_run_is_isolated_and_a_changed_run_reruns(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"""
+sweep:
+  name: mixed
+  case: {CASES / 'spill.yaml'}
+  set: {{time.end: 0.1, output.snapshot_interval: 0, resolution.l0: 0.04}}
+  runs:
+    - {{name: good}}
+    - {{name: broken, numerics.support_ratio: -1}}
+    - {{name: also_good, resolution.l0: 0.05}}
+""")
+    out = tmp_path / "o"
+    p = sweep_cli("run", str(spec), "--out", str(out))
+    assert p.returncode == 1
+    assert "broken: FAILED" in p.stdout and "1 run(s) failed: broken" in p.stdout
+    assert summary(out / "runs" / "good")["status"] == "completed"
+    assert summary(out / "runs" / "also_good")["status"] == "completed"
+    assert "numerics.support_ratio" in (out / "runs" / "broken.log").read_text()
+    # fix the broken run and change another: only those two run again
+    spec.write_text(spec.read_text().replace("numerics.support_ratio: -1", "numerics.support_ratio: 3.1").replace("resolution.l0: 0.05", "resolution.l0: 0.06"))
+    p = sweep_cli("run", str(spec), "--out", str(out))
+    assert p.returncode == 0 and "1 already done, 2 to run" in p.stdout, p.stdout
+
+
+def test_an_interrupted_run_continues_from_its_checkpoint(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"""
+sweep:
+  name: resume
+  case: {CASES / 'spill.yaml'}
+  set: {{time.end: 1.0, output.snapshot_interval: 0, output.timeseries_interval: 0, resolution.l0: 0.03}}
+""")
+    out = tmp_path / "o"
+    proc = subprocess.Popen([PY, "-m", "cpmflume", "sweep", "run", str(spec), "--out", str(out)], env=PYENV,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    csv = out / "runs" / "base" / "timeseries.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline and (not csv.exists() or len(csv.read_text().splitlines()) < 40):
+        time.sleep(0.2)
+    # the cluster's time limit: SIGTERM to the solver processes
+    subprocess.run(["pkill", "-TERM", "-f", "cpm_petsc.*runs/base"], check=False)
+    log, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 1 and "FAILED" in log
+    s = summary(out / "runs" / "base")
+    assert s["status"] == "interrupted"
+    p = sweep_cli("run", str(spec), "--out", str(out))
+    assert p.returncode == 0, p.stdout
+    assert "-restart" in (out / "runs" / "base.log").read_text()
+    s2 = summary(out / "runs" / "base")
+    assert s2["status"] == "completed" and s2["provenance"]["segment"] == 1 and s2["t_end"] == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------------------------------------------
+# Slurm
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def slurm_cluster(tmp_path_factory):
+    """A single-node Slurm (munge, slurmctld, slurmd) on this machine, torn down afterwards."""
+    missing = [t for t in ("munged", "slurmctld", "slurmd", "sbatch", "squeue") if not shutil.which(t) and not os.path.exists("/usr/sbin/" + t)]
+    if missing:
+        pytest.skip("Slurm is not installed (%s missing): the Slurm test did NOT run; tools/setup.sh installs slurm-wlm and munge" % ", ".join(missing))
+    if os.geteuid() != 0:
+        pytest.skip("the single-node Slurm needs root to start slurmd: the Slurm test did NOT run")
+    d = tmp_path_factory.mktemp("slurm")
+    for sub in ("state", "spool", "log"):
+        (d / sub).mkdir()
+    host = socket.gethostname().split(".")[0]
+    ncpu = os.cpu_count() or 1
+    conf = d / "slurm.conf"
+    conf.write_text(f"""ClusterName=cpmtest
+SlurmctldHost={host}
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+StateSaveLocation={d}/state
+SlurmdSpoolDir={d}/spool
+SlurmctldPidFile={d}/slurmctld.pid
+SlurmdPidFile={d}/slurmd.pid
+SlurmctldLogFile={d}/log/slurmctld.log
+SlurmdLogFile={d}/log/slurmd.log
+SlurmctldPort={_free_port()}
+SlurmdPort={_free_port()}
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+MpiDefault=none
+ReturnToService=2
+SchedulerType=sched/backfill
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+NodeName={host} CPUs={ncpu} State=UNKNOWN
+PartitionName=debug Nodes={host} Default=YES MaxTime=INFINITE State=UP
+""")
+    env = dict(PYENV, SLURM_CONF=str(conf))
+    started_munge = False
+    if subprocess.run(["munge", "-n"], capture_output=True).returncode != 0:
+        Path("/run/munge").mkdir(exist_ok=True)
+        shutil.chown("/run/munge", "munge", "munge")
+        subprocess.run(["su", "-s", "/bin/sh", "munge", "-c", "/usr/sbin/munged"], capture_output=True)
+        started_munge = True
+        time.sleep(1)
+    if subprocess.run("munge -n | unmunge", shell=True, capture_output=True).returncode != 0:
+        pytest.skip("munge does not start here: the Slurm test did NOT run")
+    subprocess.run(["/usr/sbin/slurmctld", "-i"], env=env, capture_output=True)
+    subprocess.run(["/usr/sbin/slurmd"], env=env, capture_output=True)
+    deadline = time.time() + 60
+    ready = False
+    while time.time() < deadline and not ready:
+        p = subprocess.run(["sinfo", "-h", "-o", "%T"], env=env, capture_output=True, text=True)
+        ready = p.returncode == 0 and p.stdout.strip() in ("idle", "mixed")
+        time.sleep(0.5)
+    if not ready:
+        logs = "".join((d / "log" / f).read_text()[-1500:] for f in ("slurmctld.log", "slurmd.log") if (d / "log" / f).exists())
+        for pidf in ("slurmd.pid", "slurmctld.pid"):
+            if (d / pidf).exists():
+                os.kill(int((d / pidf).read_text()), signal.SIGTERM)
+        pytest.skip("the single-node Slurm cluster did not come up: the Slurm test did NOT run\n" + logs)
+    yield env
+    subprocess.run(["scancel", "--user=root"], env=env, capture_output=True)
+    for pidf in ("slurmd.pid", "slurmctld.pid"):
+        try:
+            os.kill(int((d / pidf).read_text()), signal.SIGTERM)
+        except (OSError, ValueError):
+            pass
+    if started_munge:
+        subprocess.run(["pkill", "-x", "munged"], capture_output=True)
+
+
+def test_slurm_job_array_runs_the_sweep(slurm_cluster, tmp_path):
+    env = slurm_cluster
+    out = tmp_path / "tiny"
+    p = subprocess.run([PY, "-m", "cpmflume", "sweep", "slurm", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--ranks", "1",
+                        "--time", "00:10:00", "--partition", "debug", "--submit"], env=env, capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "4 of 4 runs to do" in p.stdout and "submitted job" in p.stdout
+    job = p.stdout.split("submitted job ")[1].split()[0]
+    script = (out / "slurm" / "array.sh").read_text()
+    assert "#SBATCH --ntasks=1" in script and "#SBATCH --time=00:10:00" in script and "#SBATCH --partition=debug" in script
+    deadline = time.time() + 600
+    while time.time() < deadline:
+        q = subprocess.run(["squeue", "-h", "-j", job], env=env, capture_output=True, text=True)
+        if q.returncode == 0 and not q.stdout.strip():
+            break
+        time.sleep(1)
+    else:
+        pytest.fail("the Slurm array did not finish in 10 min")
+    for d in (out / "runs").iterdir():
+        if d.is_dir():
+            assert summary(d)["status"] == "completed", (out / "slurm").glob("task_*.out")
+    assert len([d for d in (out / "runs").iterdir() if d.is_dir()]) == 4
+    task_logs = "".join(f.read_text() for f in (out / "slurm").glob("task_*.out"))
+    assert task_logs.count(": done (exit 0") == 4
+    # the same validity rules: nothing left to submit
+    p = subprocess.run([PY, "-m", "cpmflume", "sweep", "slurm", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--ranks", "1", "--submit"],
+                       env=env, capture_output=True, text=True)
+    assert p.returncode == 0 and "0 of 4 runs to do" in p.stdout and "submitted" not in p.stdout
