@@ -45,3 +45,8 @@ foreach(f ${error_cases})
                    ${CMAKE_CURRENT_SOURCE_DIR}/errors/${name}.expected ${CMAKE_CURRENT_BINARY_DIR}/errors_out/${name})
   set_tests_properties(errors.${name} PROPERTIES LABELS errors TIMEOUT 60 ENVIRONMENT "${CPM_MPIEXEC_ENV}")
 endforeach()
+
+# A short coverage-guided fuzz of the case loader (clang libFuzzer + ASan/UBSan), after replaying
+# tests/fuzz/regressions; the hour-long run is `tests/fuzz/fuzz.sh 3600` (docs/reliability.md).
+add_test(NAME fuzz.case_loader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.sh 60 ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.case_loader PROPERTIES LABELS fuzz TIMEOUT 400)

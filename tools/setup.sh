@@ -5,7 +5,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 packages=(build-essential cmake pkg-config git petsc-dev libhypre-dev libopenmpi-dev openmpi-bin libhdf5-openmpi-dev
           libeigen3-dev libyaml-cpp-dev libgtest-dev python3-petsc4py python3-mpi4py python3-h5py-mpi python3-numpy
-          python3-matplotlib python3-yaml python3-pytest python3-scipy python3-meshio python3-venv slurm-wlm munge)
+          python3-matplotlib python3-yaml python3-pytest python3-scipy python3-meshio python3-venv slurm-wlm munge clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

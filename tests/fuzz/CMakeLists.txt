@@ -1,0 +1,17 @@
+# The case-loader fuzz target, built on its own with clang's libFuzzer, AddressSanitizer and
+# UBSan (tests/fuzz/fuzz.sh configures it; the main build does not need clang).
+cmake_minimum_required(VERSION 3.20)
+project(cpm_fuzz LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(yaml-cpp REQUIRED)
+set(root ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+file(GLOB srcs ${root}/src/case/*.cpp ${root}/src/wave/*.cpp ${root}/src/core/error.cpp)
+add_executable(fuzz_case_loader fuzz_case_loader.cpp ${srcs})
+target_include_directories(fuzz_case_loader PRIVATE ${root}/include ${CPM_GENERATED_INCLUDE})
+set(san -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
+target_compile_options(fuzz_case_loader PRIVATE ${san})
+target_link_options(fuzz_case_loader PRIVATE ${san})
+target_link_libraries(fuzz_case_loader PRIVATE PkgConfig::PETSC MPI::MPI_CXX yaml-cpp)
