@@ -50,3 +50,14 @@ endforeach()
 # tests/fuzz/regressions; the hour-long run is `tests/fuzz/fuzz.sh 3600` (docs/reliability.md).
 add_test(NAME fuzz.case_loader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.sh 60 ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz.case_loader PROPERTIES LABELS fuzz TIMEOUT 400)
+
+# Bad command lines: tests/errors/cmdline/NAME.args (words, @ROOT@ = the source tree) must fail
+# with the text of NAME.expected, before any output.
+file(GLOB cmdline_cases CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/errors/cmdline/*.args)
+foreach(f ${cmdline_cases})
+  get_filename_component(name ${f} NAME_WE)
+  add_test(NAME errors.cmdline.${name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/errors/check_cmdline_case.sh $<TARGET_FILE:cpm_petsc> ${f}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/errors/cmdline/${name}.expected ${CMAKE_CURRENT_BINARY_DIR}/errors_out/cmdline_${name} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(errors.cmdline.${name} PROPERTIES LABELS errors TIMEOUT 60 ENVIRONMENT "${CPM_MPIEXEC_ENV}")
+endforeach()

@@ -476,6 +476,20 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 raise CLIError(str(e))
             print("submitted job %s (array %s)" % (job, ",".join(map(str, todo))))
         return 0
+    if args.action == "accuracy":
+        if not args.reference or not args.columns:
+            raise CLIError("sweep accuracy needs --reference RUN and --columns a,b")
+        cols = _columns(args.columns)
+        try:
+            rows = sw.accuracy_vs_cost(sweep, args.reference, cols)
+        except sw.SweepError as e:
+            raise CLIError(str(e))
+        out = Path(args.table_dir) if args.table_dir else sweep.out
+        csv_path, md_path = sw.write_tables(rows, out)
+        print(md_path.read_text())
+        print("wrote %s and %s" % (csv_path, md_path))
+        print("wrote %s" % sw.plot_pareto(rows, cols, out / "pareto.png", args.reference))
+        return 0
     # table
     rows = sw.collect(sweep)
     out = Path(args.table_dir) if args.table_dir else sweep.out
@@ -581,8 +595,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--max-it", type=int, default=1000)
     s.set_defaults(func=cmd_ppe)
 
-    s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table (cpmflume/sweep.py)")
-    s.add_argument("action", choices=["list", "run", "slurm", "task", "table"])
+    s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table | accuracy (cpmflume/sweep.py)")
+    s.add_argument("action", choices=["list", "run", "slurm", "task", "table", "accuracy"])
     s.add_argument("sweep", metavar="SWEEP.yaml")
     s.add_argument("--out", help="sweep directory (default: the file's sweep.out, else out/sweeps/<name>)")
     s.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (default 1)")
@@ -598,6 +612,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--submit", action="store_true", help="slurm: submit with sbatch (else only write the script)")
     s.add_argument("--table-dir", help="table: where to write table.csv/.md and plots (default: the sweep directory)")
     s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
+    s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
+    s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
     s.set_defaults(func=cmd_sweep)
     return p
 

@@ -476,3 +476,87 @@ def plot_study(rows: List[Dict[str, object]], out_dir: Path, case_key: str = "ca
     plt.close(fig)
     written.append(out_dir / "fig11_volume_vs_S1.png")
     return written
+
+
+def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_column: str = "t") -> List[Dict[str, object]]:
+    """Each completed run against the reference run: per column the relative L2 difference of the
+    time series (the run interpolated onto the reference's times, over their common span) and the
+    relative difference of the peak; with the run's wall time and core-hours."""
+    import numpy as np
+
+    from .run import load_run
+
+    names = [r.name for r in sweep.runs]
+    if reference not in names:
+        raise SweepError("%s: no run named '%s' (runs: %s)" % (sweep.path, reference, ", ".join(names)))
+    ref = load_run(str(sweep.run_dir(sweep.runs[names.index(reference)])))
+    missing = [c for c in list(columns) + [time_column] if c not in ref.series]
+    if missing:
+        raise SweepError("reference run %s has no column %s" % (reference, ", ".join(missing)))
+    tr = ref.series[time_column]
+    rows = []
+    for r in sweep.runs:
+        if run_state(sweep, r) != "done":
+            rows.append({"run": r.name, **r.values, "state": run_state(sweep, r)})
+            continue
+        run = load_run(str(sweep.run_dir(r)))
+        s = run.summary
+        wall = s.get("wall_time_total_s", s.get("wall_time_s", 0.0))
+        row: Dict[str, object] = {"run": r.name, **r.values, "state": "done", "l0": s.get("l0"), "steps": s.get("steps"),
+                                  "particles": sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy")),
+                                  "wall_s": wall, "core_hours": wall * s.get("ranks", 1) / 3600.0}
+        t = run.series.get(time_column)
+        for c in columns:
+            if t is None or c not in run.series:
+                row[c + ".rel_l2"] = row[c + ".peak_err"] = None
+                continue
+            inside = (tr >= t[0]) & (tr <= t[-1])
+            a = ref.series[c][inside]
+            b = np.interp(tr[inside], t, run.series[c])
+            na = float(np.linalg.norm(a))
+            row[c + ".rel_l2"] = float(np.linalg.norm(a - b)) / na if na > 0 else float("nan")
+            pa = float(np.max(ref.series[c]))
+            row[c + ".peak_err"] = (float(np.max(run.series[c])) - pa) / abs(pa) if pa != 0 else float("nan")
+        rows.append(row)
+    return rows
+
+
+def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path, reference: str) -> Path:
+    """Error (relative L2 against the reference) against core-hours, one panel per column."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    done = [r for r in rows if r.get("state") == "done" and r["run"] != reference]
+    fig, axes = plt.subplots(1, len(columns), figsize=(5.5 * len(columns), 4.5), squeeze=False)
+    for ax, c in zip(axes[0], columns):
+        import math
+
+        vals = [(float(r["core_hours"]), float(r[c + ".rel_l2"]), r["run"]) for r in done if r.get(c + ".rel_l2") is not None]
+        # a log axis cannot show an exact match (0) or an undefined error (NaN): listed instead
+        pts = [v for v in vals if math.isfinite(v[1]) and v[1] > 0 and v[0] > 0]
+        off = [v[2] for v in vals if v not in pts]
+        if off:
+            ax.set_title("not shown (error 0 or undefined): " + ", ".join(off), fontsize=7)
+        for x, y, name in pts:
+            ax.plot(x, y, "o", color="C0")
+            ax.annotate(name, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        front, best = [], float("inf")
+        for x, y, _ in sorted(pts):
+            if y < best:
+                front.append((x, y))
+                best = y
+        if front:
+            ax.plot(*zip(*front), "-", color="C1", label="Pareto front")
+            ax.legend(fontsize=8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("core-hours")
+        ax.set_ylabel("relative L2 error of %s vs %s" % (c, reference))
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out

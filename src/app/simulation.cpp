@@ -77,6 +77,7 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsInt("-cpm_max_steps", "stop after this many steps", "Simulation::run", m_max_steps, &m_max_steps, nullptr));
   PetscCall(PetscOptionsBool("-cpm_monitor", "one-line progress monitor", "Simulation::run", m_monitor, &m_monitor, nullptr));
   PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
+  PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
   PetscOptionsEnd();
@@ -210,6 +211,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
     std::ofstream(m_out + "/resolved_case.yaml") << m_resolved_yaml;
   }
   PetscCallMPI(MPI_Barrier(m_comm));
+  m_integ.inject_nan_at_step(m_nan_step);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
   else PetscCall(restore_particles());

@@ -636,7 +636,7 @@ const std::vector<std::string> kResolution = {"l0", "jitter", "seed"};
 const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "on_cfl_breach"};
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
                                             "source", "density_weight", "artificial_viscosity", "dry_wall_surface", "min_neighbors",
-                                            "rcond_min", "shifting", "collision", "on_penetration", "wall_row",
+                                            "rcond_min", "shifting", "collision", "on_penetration", "on_escape", "wall_row",
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
 const std::vector<std::string> kShifting = {"enabled", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
@@ -1357,6 +1357,7 @@ private:
       opt_number(g, "restitution", &m.collision.restitution, Range::cc(0, 1));
     }
     opt_enum(f, "on_penetration", &m.on_penetration, {"stop", "reflect"});
+    opt_enum(f, "on_escape", &m.on_escape, {"remove", "stop"});
     opt_enum(f, "wall_row", &m.wall_row, {"laplacian", "extrapolation"});
     opt_bool(f, "clamp_negative_pressure", &m.clamp_negative_pressure);
     opt_enum(f, "wall_wet", &m.wall_wet, {"arc", "proximity"});
@@ -1929,6 +1930,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "    distance_ratio: " << num_text(m.collision.distance_ratio) << "\n";
     o << "    restitution: " << num_text(m.collision.restitution) << "\n";
     o << "  on_penetration: " << ename(m.on_penetration, {"stop", "reflect"}) << "\n";
+    o << "  on_escape: " << ename(m.on_escape, {"remove", "stop"}) << "\n";
     o << "  wall_row: " << ename(m.wall_row, {"laplacian", "extrapolation"}) << "\n";
     o << "  clamp_negative_pressure: " << b2s(m.clamp_negative_pressure) << "\n";
     o << "  wall_wet: " << ename(m.wall_wet, {"arc", "proximity"}) << "\n";

@@ -6,6 +6,7 @@
 #include <cpm/time/integrator.hpp>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace cpm::time {
@@ -150,13 +151,22 @@ PetscErrorCode Integrator::remove_escaped(StepContext &ctx)
   ParticleStore &ps = particles;
   m_keep.assign(ps.n_owned, 1);
   PetscInt removed = 0;
+  std::ostringstream msg;
+  bool stop = false;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (is_fluid(ps, i) && (ps.x[i] < m_dom_lo[0] || ps.x[i] > m_dom_hi[0] || ps.y[i] < m_dom_lo[1] || ps.y[i] > m_dom_hi[1])) {
+      if (m_prm.spec.on_escape == casefile::NumericsSpec::Escape::stop && !stop) {
+        stop = true;
+        msg << "particle " << ps.gid[i] << " left the domain at step " << ctx.step << ", t = " << ctx.t << ": at (" << ps.x[i] << ", " << ps.y[i]
+            << "), outside [[" << m_dom_lo[0] << ", " << m_dom_lo[1] << "], [" << m_dom_hi[0] << ", " << m_dom_hi[1]
+            << "]]; a leak in the walls? (numerics.on_escape: remove counts and removes such particles instead)";
+      }
       m_keep[i] = 0, ++removed;
       for (auto &L : m_lines) L.removed += ps.x[i] > L.x;
       PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": particle %lld left the domain at (%g, %g) and is removed\n", ctx.step, (long long)ps.gid[i],
                           (double)ps.x[i], (double)ps.y[i]));
     }
+  PetscCall(collective_check(m_comm, stop, msg.str(), PETSC_ERR_CONV_FAILED));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &removed, 1, MPIU_INT, MPI_SUM, m_comm));
   if (removed) {
     ps.compact_owned(m_keep);
@@ -522,6 +532,15 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",
              ctx.step, (double)ctx.t, KSPConvergedReasons[ctx.ppe.reason], ctx.ppe.iterations, (double)ctx.ppe.residual);
+  if (ctx.step == m_nan_step) {
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(m_comm, &rank));
+    for (std::size_t i = 0; rank == 0 && i < ps.n_owned; ++i)
+      if (is_fluid(ps, i)) {
+        ps.p[i] = std::numeric_limits<Real>::quiet_NaN();
+        break;
+      }
+  }
   PetscCall(check_finite(ctx, "pressure"));
   if (m_prm.spec.clamp_negative_pressure)
     for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = std::max(ps.p[i], Real(0));

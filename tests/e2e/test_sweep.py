@@ -56,6 +56,14 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     for r in rows:
         assert int(r["particles"]) == sum(summary(out / "runs" / r["run"])["particles"][k] for k in ("fluid", "wall", "dummy"))
     assert (out / "table.md").read_text().count("\n") == 6
+    # accuracy against the finest, tightest run: the reference has zero error, the others do not
+    ref = "l0-0.03_ppe_ksp_rtol-1e-08"
+    p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--reference", ref, "--columns", "volume.volume,weir.volume")
+    assert p.returncode == 0, p.stdout + p.stderr
+    acc = {r["run"]: r for r in csv.DictReader(open(out / "table.csv"))}
+    assert float(acc[ref]["volume.volume.rel_l2"]) == 0.0
+    assert float(acc["l0-0.04_ppe_ksp_rtol-1e-08"]["volume.volume.rel_l2"]) > 0
+    assert (out / "pareto.png").stat().st_size > 10000
 
 
 def test_a_failed_run_is_isolated_and_a_changed_run_reruns(tmp_path):

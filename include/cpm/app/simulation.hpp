@@ -13,6 +13,7 @@
 ///                             change keys such as time.end); output goes to -out or the
 ///                             checkpoint's directory
 ///   -cpm_test_kill_in_checkpoint N  testing: SIGKILL inside the N-th checkpoint write
+///   -cpm_test_nan_at_step N   testing: a NaN pressure at step N (the fault path)
 ///
 /// Checkpoints (OUT/checkpoint.h5) are written every output.checkpoint_interval simulated
 /// seconds, every output.checkpoint_wall_interval wall seconds, at the end of the run, and on
@@ -121,7 +122,7 @@ private:
   Real m_next_checkpoint = 0;
   double m_wall_before = 0;          ///< wall time of the segments before this one
   double m_last_checkpoint_wall = 0, m_run_start = 0;
-  PetscInt m_kill_in_checkpoint = -1;
+  PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
   time::StepContext m_good_ctx;

@@ -143,6 +143,9 @@ struct NumericsSpec {
   ShiftingSpec shifting;
   CollisionSpec collision;
   enum class Penetration { stop, reflect } on_penetration = Penetration::stop;
+  /// A fluid particle outside geometry.domain: removed and counted (flumes spill off their end),
+  /// or a fault that stops the run (closed tanks, where it means a leak).
+  enum class Escape { remove, stop } on_escape = Escape::remove;
   /// PPE row of a wet wall particle: the CPM Laplacian (the paper), or extrapolation from the
   /// fluid with the hydrostatic Neumann term (Adami et al. 2012 style).
   enum class WallRow { laplacian, extrapolation } wall_row = WallRow::extrapolation;

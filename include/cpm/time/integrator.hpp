@@ -81,6 +81,9 @@ public:
   /// Computed in every step only after set_track_density(true) (snapshots that write density).
   const std::vector<Real> &density();
   void set_track_density(bool on) { m_track_density = on; }
+  /// Testing: at this step, rank 0's first fluid particle gets a NaN pressure right after the
+  /// solve, so the fault path (detection, collective stop, crash outputs) can be provoked.
+  void inject_nan_at_step(PetscInt step) { m_nan_step = step; }
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }
@@ -137,6 +140,7 @@ private:
   std::vector<std::size_t> m_perm;
   std::vector<Real> m_density;
   bool m_density_current = false, m_track_density = false;
+  PetscInt m_nan_step = -1;
 };
 
 } // namespace cpm::time

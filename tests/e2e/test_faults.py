@@ -1,0 +1,165 @@
+"""Reliability (issue 7): numerical faults stop every rank with the cause and keep restartable
+states; a run killed at any moment leaves only complete files and continues from its last
+checkpoint to the same end state."""
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import ENV, EXE, ROOT, run_case
+
+CASES = ROOT / "tests" / "e2e" / "cases"
+SPILL = {"time.end": 0.45, "output.snapshot_interval": 0.05, "output.checkpoint_interval": 0.05, "output.timeseries_interval": 0}
+
+
+def restart(checkpoint: Path, out: Path, ranks: int, extra=None) -> subprocess.CompletedProcess:
+    cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", str(EXE), "-restart", str(checkpoint), "-out", str(out),
+           "-set", "output.monitor_every=0"] + (extra or [])
+    return subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=600)
+
+
+def final(run: Path) -> dict:
+    f = sorted((run / "snapshots").glob("snap_*.h5"))[-1]
+    with h5py.File(f, "r") as h:
+        return {k: h[k][:] for k in ("position", "velocity", "pressure", "gid")} | {"step": int(h.attrs["step"])}
+
+
+def ckpt_step(path: Path) -> int:
+    with h5py.File(path, "r") as h:
+        return int(h["state"].attrs["step"])
+
+
+@pytest.fixture(scope="module")
+def spill_reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("faults") / "reference"
+    run_case(str(CASES / "spill.yaml"), out, ranks=2, sets=SPILL)
+    return out
+
+
+def test_nan_stops_every_rank_and_keeps_restartable_states(spill_reference, tmp_path):
+    out = tmp_path / "nan"
+    proc = run_case(str(CASES / "spill.yaml"), out, ranks=2, sets=SPILL, extra=["-cpm_test_nan_at_step", "205"], check=False)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and s["steps"] == 205
+    # the step, the time, the particle and its position
+    for part in ("non-finite pressure at particle", "at step 205", "t = ", "x = ", "y = "):
+        assert part in s["failure"], s["failure"]
+    assert final(out)["step"] == 205, "the crash snapshot is written"
+    # the last periodic checkpoint is kept, and the failed step's start is saved beside it
+    assert ckpt_step(out / "checkpoint.h5") < 205
+    assert ckpt_step(out / "checkpoint_before_failure.h5") == 205
+    # both continue (without the fault) to the reference's end state, bitwise (same rank count)
+    for ck in ("checkpoint.h5", "checkpoint_before_failure.h5"):
+        cont = tmp_path / ("from_" + ck.split(".")[0])
+        p = restart(out / ck, cont, 2)
+        assert p.returncode == 0, p.stdout + p.stderr
+        a, b = final(spill_reference), final(cont)
+        assert a["step"] == b["step"]
+        for k in ("position", "velocity", "pressure", "gid"):
+            assert np.array_equal(a[k], b[k]), (ck, k)
+
+
+def test_a_particle_through_a_wall_stops_the_run(tmp_path):
+    out = tmp_path / "leak"
+    sets = {"resolution.l0": 0.05, "time.end": 1.0, "time.mode": "fixed", "time.dt": 0.02, "numerics.on_penetration": "stop"}
+    proc = run_case("dam_break", out, ranks=2, sets=sets, check=False)
+    assert proc.returncode == 2
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "went through a wall at step" in s["failure"]
+    assert "particle " in s["failure"] and "from (" in s["failure"] and ") to (" in s["failure"]
+    assert (out / "checkpoint_before_failure.h5").exists()
+
+
+def check_outputs_complete(out: Path) -> list:
+    """Every file under out is complete and readable, or a leftover .tmp; returns the problems."""
+    problems = []
+    for f in sorted(out.rglob("*")):
+        if f.is_dir() or f.suffix == ".tmp" or f.name.endswith(".h5.tmp"):
+            continue
+        try:
+            if f.suffix == ".h5":
+                with h5py.File(f, "r") as h:
+                    if f.name.startswith("snap_"):
+                        n = int(h.attrs["n_global"])
+                        assert h["position"].shape == (n, 2) and h["pressure"].shape == (n,)
+                        h["pressure"][:]
+                    elif f.name.startswith("checkpoint"):
+                        assert h.attrs["format"] == "cpm-petsc checkpoint 1"
+                        h["particles/x"][:]
+                    else:
+                        assert h.attrs["format"] == "cpm-petsc run 1"
+            elif f.suffix == ".json":
+                json.loads(f.read_text())
+            elif f.suffix == ".xmf":
+                root = ET.parse(f).getroot()
+                for item in root.iter("DataItem"):
+                    assert (out / item.text.split(":")[0]).exists(), item.text
+            elif f.suffix == ".csv":
+                lines = f.read_text().splitlines()
+                assert all(len(l.split(",")) == len(lines[0].split(",")) for l in lines), "a partial row"
+        except Exception as e:  # noqa: BLE001 - any failure to read is the finding
+            problems.append("%s: %r" % (f.relative_to(out), e))
+    return problems
+
+
+def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
+    """Kill a spill run at random moments (SIGKILL to mpirun and the ranks), check the files after
+    each kill, continue from the last checkpoint; at the end compare with the reference."""
+    rng = random.Random(seed)
+    out = work / "killed"
+    report = []
+    duration = json.loads((reference / "summary.json").read_text())["wall_time_s"]
+    for k in range(kills):
+        ck = out / "checkpoint.h5"
+        if ck.exists():
+            cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-restart", str(ck), "-out", str(out)]
+        else:
+            cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-case", str(CASES / "spill.yaml"), "-out", str(out)] + \
+                  sum((["-set", "%s=%s" % kv] for kv in SPILL.items()), [])
+        proc = subprocess.Popen(cmd + ["-set", "output.monitor_every=0"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        time.sleep(rng.uniform(0.4, 0.4 + 1.2 * duration))
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        problems = check_outputs_complete(out) if out.exists() else []
+        report.append((k, ckpt_step(ck) if ck.exists() else None, problems))
+    ck = out / "checkpoint.h5"
+    p = restart(ck, out, 2) if ck.exists() else run_case(str(CASES / "spill.yaml"), out, ranks=2, sets=SPILL, check=False)
+    assert p.returncode == 0, p.stdout + p.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed"
+    a, b = final(reference), final(out)
+    same = a["step"] == b["step"] and all(np.array_equal(a[k], b[k]) for k in ("position", "velocity", "pressure", "gid"))
+    assert (out / "timeseries.csv").read_text() == (reference / "timeseries.csv").read_text()
+    report.append(("final", s["steps"], [] if same else ["end state differs from the uninterrupted run"]))
+    return report
+
+
+def test_killed_at_random_moments_nothing_is_corrupt_and_the_run_completes(spill_reference, tmp_path):
+    # 4 kills in the suite; tools/reliability/kill_test.sh runs 20 (docs/reliability.md)
+    kills = int(os.environ.get("CPM_KILLS", "4"))
+    report = kill_and_resume(spill_reference, tmp_path, seed=int(os.environ.get("CPM_KILL_SEED", "7")), kills=kills)
+    for k, step, problems in report:
+        print("kill %s: last checkpoint at step %s, %s" % (k, step, "; ".join(problems) if problems else "every file complete"))
+    bad = [r for r in report if r[2]]
+    assert not bad, bad
+
+
+def test_a_particle_outside_the_domain_stops_the_run_when_asked(tmp_path):
+    out = tmp_path / "escape"
+    proc = run_case(str(CASES / "spill.yaml"), out, ranks=2, sets={"numerics.on_escape": "stop"}, check=False)
+    assert proc.returncode == 2
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "left the domain at step" in s["failure"] and "outside [[" in s["failure"]
+    assert s["removed_particles"] == 0, "nothing is removed silently when escapes are faults"
