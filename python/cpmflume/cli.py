@@ -481,7 +481,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             raise CLIError("sweep accuracy needs --reference RUN and --columns a,b")
         cols = _columns(args.columns)
         try:
-            rows = sw.accuracy_vs_cost(sweep, args.reference, cols)
+            rows = sw.accuracy_vs_cost(sweep, args.reference, cols, time_column=args.time_column)
         except sw.SweepError as e:
             raise CLIError(str(e))
         out = Path(args.table_dir) if args.table_dir else sweep.out
@@ -500,6 +500,20 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         for f in sw.plot_study(rows, out):
             print("wrote %s" % f)
     return 0
+
+
+def cmd_stability(args: argparse.Namespace) -> int:
+    """Stability verdicts of runs (cpmflume/stability.py); exit 1 if any is unstable."""
+    from .stability import verdicts
+
+    for p in args.runs:
+        if not os.path.exists(os.path.join(p, "summary.json")):
+            raise CLIError("%s: no summary.json" % p)
+    rows = verdicts(args.runs)
+    cols = ["case", "status", "stable", "steps", "t_end", "penetrations", "removed", "lost", "cfl_breaches", "ke_max", "energy_bound",
+            "density_error", "wall_s", "cause"]
+    print(_table(["run"] + cols, [[os.path.basename(os.path.normpath(p))] + [_fmt(r.get(c, "")) for c in cols] for p, r in zip(args.runs, rows)]))
+    return 0 if all(r["stable"] for r in rows) else 1
 
 
 # ----------------------------------------------------------------------------------------------
@@ -595,6 +609,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--max-it", type=int, default=1000)
     s.set_defaults(func=cmd_ppe)
 
+    s = sub.add_parser("stability", help="stability verdicts of runs (completed, no penetration, nothing lost, bounded energy)")
+    s.add_argument("runs", nargs="+", metavar="RUN")
+    s.set_defaults(func=cmd_stability)
+
     s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table | accuracy (cpmflume/sweep.py)")
     s.add_argument("action", choices=["list", "run", "slurm", "task", "table", "accuracy"])
     s.add_argument("sweep", metavar="SWEEP.yaml")
@@ -614,6 +632,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
     s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
     s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
+    s.add_argument("--time-column", default="t", help="accuracy: the clock runs are aligned on (t_lab to compare paddle and direct starts)")
     s.set_defaults(func=cmd_sweep)
     return p
 

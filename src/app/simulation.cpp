@@ -477,7 +477,7 @@ PetscErrorCode Simulation::run()
   // a continuation's first state is the checkpoint's, already sampled and written by the run it continues
   if (m_restart_path.empty()) PetscCall(sample_and_write(true));
   PetscErrorCode ierr = PETSC_SUCCESS;
-  bool interrupted = false;
+  bool interrupted = false, output_failed = false;
   const Real eps = 1e-9 * m_spec.time.dt;
   while (m_ctx.t < m_spec.time.end * (1 - 1e-12) && (m_max_steps < 0 || m_ctx.step < m_max_steps)) {
     long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
@@ -513,7 +513,14 @@ PetscErrorCode Simulation::run()
     m_ppe_rows_total += m_ctx.ppe.rows_global;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
     m_dry_contact += m_ctx.dry_contact;
-    PetscCall(sample_and_write(false));
+    // an output that fails (a full disk) stops the run like a numerical fault, on every rank
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+    ierr = sample_and_write(false);
+    PetscCall(PetscPopErrorHandler());
+    if (ierr) {
+      output_failed = true;
+      break;
+    }
     PetscCall(monitor(wall_start));
     // a signal, or rank 0's wall clock, decides for all ranks together
     int due[2] = {g_signal != 0, m_rank == 0 && m_spec.output.checkpoint_wall_interval > 0 && MPI_Wtime() - m_last_checkpoint_wall >= m_spec.output.checkpoint_wall_interval};
@@ -525,7 +532,15 @@ PetscErrorCode Simulation::run()
       interrupted = true;
       break;
     }
-    if (due[1] || sim_due) PetscCall(checkpoint("checkpoint.h5", m_integ.particles, m_ctx, m_integ.line_counters()));
+    if (due[1] || sim_due) {
+      PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+      ierr = checkpoint("checkpoint.h5", m_integ.particles, m_ctx, m_integ.line_counters());
+      PetscCall(PetscPopErrorHandler());
+      if (ierr) {
+        output_failed = true;
+        break;
+      }
+    }
   }
   PetscCall(PetscLogStagePop());
   const double wall = MPI_Wtime() - wall_start;
@@ -537,14 +552,17 @@ PetscErrorCode Simulation::run()
     m_failure = specific ? specific : (text ? text : "unknown error");
     PetscCall(PetscPrintf(m_comm, "cpm_petsc: run FAILED at step %" PetscInt_FMT ", t = %g: %s\n", m_ctx.step, (double)m_ctx.t, m_failure.c_str()));
     // the failing step's starting state, to continue from with other settings; checkpoint.h5
-    // (the last periodic one) is left as it was
-    PetscCall(checkpoint("checkpoint_before_failure.h5", m_good, m_good_ctx, m_good_lines));
-    PetscCall(PetscPrintf(m_comm, "cpm_petsc: the state at the start of the failed step is in %s/checkpoint_before_failure.h5\n", m_out.c_str()));
+    // (the last periodic one) is left as it was. After an output failure nothing more is
+    // written but the summary: the earlier outputs stay as they are.
+    if (!output_failed) {
+      PetscCall(checkpoint("checkpoint_before_failure.h5", m_good, m_good_ctx, m_good_lines));
+      PetscCall(PetscPrintf(m_comm, "cpm_petsc: the state at the start of the failed step is in %s/checkpoint_before_failure.h5\n", m_out.c_str()));
+    }
   } else {
     m_status = interrupted ? "interrupted" : "completed";
   }
   // the final (or crash) state is always kept
-  if (m_snapshots.last_step() != m_ctx.step) PetscCall(m_snapshots.write(m_comm, m_integ.particles, &m_integ.density(), m_ctx.step, m_ctx.t));
+  if (!output_failed && m_snapshots.last_step() != m_ctx.step) PetscCall(m_snapshots.write(m_comm, m_integ.particles, &m_integ.density(), m_ctx.step, m_ctx.t));
   // the end state too, so that a run can be extended (-restart with a later time.end)
   if (!ierr) PetscCall(checkpoint("checkpoint.h5", m_integ.particles, m_ctx, m_integ.line_counters()));
   if (interrupted)
@@ -641,7 +659,7 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
   bool written = true;
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), ppe_solve_time, rss_sum, n_now);
-  PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json or run.h5", PETSC_ERR_FILE_WRITE));
+  PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -696,7 +714,8 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) return false;
-  if (!m_runfile.write(m_spec.name, m_status, provenance_json(), js.str(), m_resolved_yaml)) return false;
+  if (!m_runfile.write(m_spec.name, m_status, provenance_json(), js.str(), m_resolved_yaml))
+    std::fprintf(stderr, "cpm_petsc: WARNING: %s/run.h5 not written (a full disk?); summary.json and timeseries.csv hold the results\n", m_out.c_str());
   std::printf("results: steps %lld, t_end %.4g s, wall %.2f s, %.3g particle-steps/s per core, PPE mean %.1f its, status %s\n", steps, (double)m_ctx.t, wall_s,
               wall_s > 0 ? m_segment_particle_steps / wall_s / m_size : 0.0, steps ? (double)m_ppe_its_total / steps : 0.0, m_status.c_str());
   return true;

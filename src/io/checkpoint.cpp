@@ -95,6 +95,11 @@ PetscErrorCode write_checkpoint(MPI_Comm comm, const std::string &path, const pa
   std::vector<long long> counts(size);
   PetscCallMPI(MPI_Allgather(&nl, 1, MPI_LONG_LONG, counts.data(), 1, MPI_LONG_LONG, comm));
   const std::string tmp = path + ".tmp";
+  {
+    std::string why, dir = path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/'));
+    const bool room = rank != 0 || h5::room_for(dir.empty() ? "." : dir, (double)ng * 88.0 + 262144.0, &why);
+    PetscCall(collective_check(comm, !room, "cannot write checkpoint " + path + ": " + why, PETSC_ERR_FILE_WRITE));
+  }
   bool ok;
   {
     h5::Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);

@@ -4,7 +4,9 @@
 #include <hdf5.h>
 #include <mpi.h>
 #include <algorithm>
+#include <cstdint>
 #include <string>
+#include <sys/statvfs.h>
 #include <vector>
 
 namespace cpm::io::h5 {
@@ -44,6 +46,20 @@ inline bool write_attr(hid_t obj, const char *name, hid_t type, const void *valu
   if (!space.ok()) return false;
   Id a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   return a.ok() && H5Awrite(a, type, value) >= 0;
+}
+
+/// Whether the file system of `dir` has room for `bytes` more (and a margin). Parallel HDF5 1.10
+/// cannot recover collectively from a write that fails for lack of space: the ranks end up in
+/// different collectives inside H5Fclose and hang. So every writer checks first, on rank 0.
+inline bool room_for(const std::string &dir, double bytes, std::string *why)
+{
+  struct statvfs st;
+  if (statvfs(dir.c_str(), &st) != 0) return true; // cannot tell: let the write report
+  const double avail = (double)st.f_bavail * (double)st.f_frsize, need = 1.2 * bytes + (1 << 20);
+  if (avail >= need) return true;
+  *why = "not enough disk space in " + dir + ": " + std::to_string((long long)(need / 1024)) + " KiB needed, " + std::to_string((long long)(avail / 1024)) +
+         " KiB free; the previous outputs are intact";
+  return false;
 }
 
 /// Where this rank's rows start in a dataset of all ranks' rows (rank order), and the total.

@@ -45,6 +45,10 @@ bool RunFile::write(const std::string &case_name, const std::string &status, con
 {
   const std::string tmp = m_path + ".tmp";
   const std::size_t nc = m_columns.size(), nr = rows();
+  std::string why;
+  const auto slash = m_path.find_last_of('/');
+  if (!h5::room_for(slash == std::string::npos ? "." : m_path.substr(0, slash), 8.0 * nc * nr + 65536.0 + provenance_json.size() + summary_json.size() + resolved_case.size(), &why))
+    return false;
   bool ok;
   {
     h5::Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);

@@ -39,6 +39,13 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   long long nl = (long long)n, offset = 0, ng = 0;
   PetscCallMPI(h5::row_offset(comm, nl, &offset, &ng));
   const std::string rel = file_name(step), path = m_dir + "/" + rel, tmp = path + ".tmp";
+  {
+    // the uncompressed size bounds what the file needs: 20 bytes of position and index and at most
+    // 52 of the optional fields per particle, and the metadata
+    std::string why;
+    const bool room = rank != 0 || h5::room_for(m_dir + "/snapshots", (double)ng * 72.0 + 65536.0, &why);
+    PetscCall(collective_check(comm, !room, "cannot write snapshot " + path + ": " + why, PETSC_ERR_FILE_WRITE));
+  }
   // chunks of about a rank's share, so that each rank compresses its own rows
   const long long chunk = m_compression > 0 ? std::max<long long>(1024, ng / size + 1) : 0;
   std::vector<double> pos(2 * n), vel(2 * n), p(n), rho(n);

@@ -163,3 +163,22 @@ def test_a_particle_outside_the_domain_stops_the_run_when_asked(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "failed" and "left the domain at step" in s["failure"] and "outside [[" in s["failure"]
     assert s["removed_particles"] == 0, "nothing is removed silently when escapes are faults"
+
+
+def test_out_of_disk_stops_cleanly_and_keeps_the_earlier_outputs(tmp_path):
+    """A 3 MB file system fills up with snapshots: a clear error on every rank, no hang, exit 2,
+    and every file written before it complete."""
+    mnt = tmp_path / "small_fs"
+    mnt.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=3M", "tmpfs", str(mnt)], capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root): the out-of-disk test did NOT run")
+    try:
+        out = mnt / "run"
+        proc = run_case("hydrostatic", out, ranks=2, sets={"time.end": 2.0, "output.snapshot_interval": 0.01}, check=False)
+        assert proc.returncode == 2, proc.stdout[-2000:] + proc.stderr[-2000:]
+        s = json.loads((out / "summary.json").read_text())
+        assert s["status"] == "failed" and "not enough disk space" in s["failure"] and "previous outputs are intact" in s["failure"]
+        assert len(list((out / "snapshots").glob("snap_*.h5"))) > 3
+        assert not check_outputs_complete(out)
+    finally:
+        subprocess.run(["umount", str(mnt)], capture_output=True)

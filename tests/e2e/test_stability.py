@@ -1,0 +1,47 @@
+"""Stability at the extremes, short versions (issue 7; the full set is cases/sweeps/stability.yaml
+and docs/stability.md): each run must complete without penetration or loss, with its kinetic
+energy below the energy available to it."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from conftest import ROOT, run_case
+from cpmflume.stability import verdict
+
+CASES = ROOT / "tests" / "e2e" / "cases"
+
+
+def test_a_few_particles_on_a_dry_slope(tmp_path):
+    run_case(str(CASES / "splash.yaml"), tmp_path, ranks=1)
+    v = verdict(str(tmp_path))
+    assert v["stable"], v
+    assert v["removed"] > 0, "the film should run off the open end (and be counted)"
+
+
+def test_a_wave_past_the_breaking_limit(tmp_path):
+    # H/h = 0.6 on a flat bed (the solitary limit is about 0.78; it steepens and breaks)
+    run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.01, "wave.height": 0.06, "time.end": 0.8,
+                                                        "output.snapshot_interval": 0.4})
+    v = verdict(str(tmp_path))
+    assert v["stable"], v
+
+
+def test_a_violent_impact_on_a_vertical_wall(tmp_path):
+    run_case("t2_direct", tmp_path, ranks=2, sets={"resolution.l0": 0.02, "time.dt": 2e-3, "seawall.slope": "vertical", "time.end": 4.0,
+                                                    "output.snapshot_interval": 1.0})
+    v = verdict(str(tmp_path))
+    assert v["stable"], v
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["results"]["overtopping.volume"] > 0, "the wave should hit and overtop the wall in 4 s"
+
+
+def test_fixed_dt_above_the_cfl_bound_is_never_silent(tmp_path):
+    proc = run_case("t2_direct", tmp_path, ranks=2, sets={"resolution.l0": 0.02, "time.mode": "fixed", "time.dt": 5e-3, "time.end": 4.0,
+                                                           "output.snapshot_interval": 1.0}, check=False)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["cfl_breaches"] > 0 and "CFL bound breached" in proc.stdout
+    # either it holds (and the breaches are counted) or it stops with its reason
+    v = verdict(str(tmp_path))
+    assert v["stable"] or (s["status"] == "failed" and s["failure"]), v
