@@ -8,7 +8,7 @@ sweep:
   set: {output.monitor_every: 0, output.snapshot_interval: 0.5}
   runs:
     # steep solitary waves on a flat bed (h = 0.1 m, 10 particles deep), up to and past breaking
-    - {name: steep_0.1, case: ../solitary_flat.yaml, resolution.l0: 0.01, wave.height: 0.01}
+    - {name: steep_0.1, case: ../solitary_flat.yaml, resolution.l0: 0.01, wave.height: 0.01, wave.crest_x: 1.2}   # a longer wave: its tail must fit
     - {name: steep_0.2, case: ../solitary_flat.yaml, resolution.l0: 0.01, wave.height: 0.02}
     - {name: steep_0.3, case: ../solitary_flat.yaml, resolution.l0: 0.01, wave.height: 0.03}
     - {name: steep_0.4, case: ../solitary_flat.yaml, resolution.l0: 0.01, wave.height: 0.04}

@@ -31,6 +31,7 @@ import json
 import os
 import re
 import shlex
+import signal
 import subprocess
 import sys
 import time
@@ -267,8 +268,31 @@ def execute(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launc
     with open(str(d) + ".log", "a") as log:
         log.write("$ %s\n" % " ".join(shlex.quote(c) for c in cmd))
         log.flush()
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        if _STOPPING:
+            return -1, 0.0
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        _RUNNING.add(proc)
+        try:
+            rc = proc.wait()
+        finally:
+            _RUNNING.discard(proc)
     return rc, time.time() - t0
+
+
+_RUNNING: set = set()
+_STOPPING = False
+
+
+def _forward_stop(signum, frame) -> None:
+    """The runner itself is stopped: pass the signal to every running run (each checkpoints and
+    stops, so the next `sweep run` continues it) and start nothing new."""
+    global _STOPPING
+    _STOPPING = True
+    for proc in list(_RUNNING):
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except OSError:
+            pass
 
 
 def _fmt_time(s: float) -> str:
@@ -286,6 +310,8 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
     report("sweep %s: %d runs, %d already done, %d to run (%d at a time, %d rank(s) each) in %s"
            % (sweep.name, len(runs), n_done0, len(pending), parallel, ranks, sweep.out))
     results: Dict[str, str] = {r.name: "done" for r in runs if r not in pending}
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _forward_stop)
     walls: List[float] = []
     failed: List[str] = []
     t_start = time.time()

@@ -106,8 +106,8 @@ sweep:
     deadline = time.time() + 120
     while time.time() < deadline and (not csv.exists() or len(csv.read_text().splitlines()) < 40):
         time.sleep(0.2)
-    # the cluster's time limit: SIGTERM to the solver processes
-    subprocess.run(["pkill", "-TERM", "-f", "cpm_petsc.*runs/base"], check=False)
+    # the runner itself is stopped (Ctrl-C, a time limit): it passes SIGTERM on to the run
+    proc.send_signal(signal.SIGTERM)
     log, _ = proc.communicate(timeout=300)
     assert proc.returncode == 1 and "FAILED" in log
     s = summary(out / "runs" / "base")
