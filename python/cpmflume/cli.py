@@ -497,7 +497,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(md_path.read_text())
     print("wrote %s and %s" % (csv_path, md_path))
     if args.plots:
-        for f in sw.plot_study(rows, out):
+        for f in sw.plot_study(rows, out, case_key=args.case_key, section_key=args.section_key):
             print("wrote %s" % f)
     return 0
 
@@ -630,6 +630,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--submit", action="store_true", help="slurm: submit with sbatch (else only write the script)")
     s.add_argument("--table-dir", help="table: where to write table.csv/.md and plots (default: the sweep directory)")
     s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
+    s.add_argument("--case-key", default="case", help="table --plots: the key whose values are the waves (default: case)")
+    s.add_argument("--section-key", default="seawall.slope", help="table --plots: the key whose values are the sections (default: seawall.slope)")
     s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
     s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
     s.add_argument("--time-column", default="t", help="accuracy: the clock runs are aligned on (t_lab to compare paddle and direct starts)")

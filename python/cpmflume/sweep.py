@@ -400,8 +400,10 @@ def collect(sweep: Sweep) -> List[Dict[str, object]]:
                     "wall_s": s.get("wall_time_total_s", s.get("wall_time_s")),
                     "particles": sum(s.get("particles", {}).get(k, 0) for k in ("fluid", "wall", "dummy")),
                     "H": wave.get("H"), "h": wave.get("h"), "bulge_volume": wave.get("bulge_volume"), "bulge_ke": wave.get("bulge_ke")})
-        for k in ("overtopping.volume", "overtopping.ke", "overtopping.ke_density", "overtopping.volume_ratio", "overtopping.ke_ratio"):
-            row[k] = res.get(k)
+        # the overtopping probe, whatever its name: the one whose outcomes include t_ke_max
+        probe = next((k[: -len(".t_ke_max")] for k in res if k.endswith(".t_ke_max")), "overtopping")
+        for q in ("volume", "ke", "ke_density", "volume_ratio", "ke_ratio"):
+            row["overtopping." + q] = res.get(probe + "." + q)
         row["core_hours"] = (row["wall_s"] or 0) * (row["ranks"] or 0) / 3600.0
         rows.append(row)
     return rows
@@ -454,6 +456,8 @@ def plot_study(rows: List[Dict[str, object]], out_dir: Path, case_key: str = "ca
     import numpy as np
 
     ok = [r for r in rows if r.get("status") == "completed" and r.get("overtopping.volume") is not None]
+    if not ok:
+        return []
     cases = list(dict.fromkeys(str(r.get(case_key)) for r in ok))
     sections = sorted(dict.fromkeys(_section(r.get(section_key)) for r in ok))
     out_dir.mkdir(parents=True, exist_ok=True)

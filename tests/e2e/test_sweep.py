@@ -56,6 +56,12 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     for r in rows:
         assert int(r["particles"]) == sum(summary(out / "runs" / r["run"])["particles"][k] for k in ("fluid", "wall", "dummy"))
     assert (out / "table.md").read_text().count("\n") == 6
+    # the study's figures, with the two axes of this sweep standing for waves and sections
+    p = sweep_cli("table", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--plots", "--case-key", "resolution.l0",
+                  "--section-key", "petsc.ppe_ksp_rtol")
+    assert p.returncode == 0, p.stderr
+    for fig in ("fig10_volume", "fig11_volume_vs_S1", "fig12_volume_ratio", "fig13_ke", "fig14_ke_ratio", "fig15_ke_density"):
+        assert (out / (fig + ".png")).stat().st_size > 5000, fig
     # accuracy against the finest, tightest run: the reference has zero error, the others do not
     ref = "l0-0.03_ppe_ksp_rtol-1e-08"
     p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--reference", ref, "--columns", "volume.volume,weir.volume")
