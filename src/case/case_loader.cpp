@@ -680,6 +680,7 @@ public:
     }
     do_resolution(top, s);
     if (flume) do_flume(top, s);
+    check_size(top, s);
     do_time(top, s);
     do_numerics(top, s);
     do_probes(top, s);
@@ -1284,6 +1285,29 @@ private:
       const double xs = shoreline_x(fl.profile, fl.depth, fl.bed.front()[0]);
       if (fl.bed.front()[0] + stroke + 4 * s.resolution.l0 > xs)
         err(hn, "wave.height", "the paddle stroke " + fmt(stroke) + " m would reach the shoreline at x = " + fmt(xs));
+    }
+  }
+
+  /// PETSc here indexes with 32-bit integers: the PPE cannot have 2^31 rows, whatever the machine,
+  /// and a run must not start generating particles it can never hold.
+  void check_size(const Fields &top, const CaseSpec &s) {
+    const double l0 = s.resolution.l0;
+    if (!(l0 > 0)) return;
+    double area = 0;
+    for (const auto &r : s.geometry.fluid) {
+      if (r.shape == FluidRegionSpec::Shape::box) {
+        area += (r.hi[0] - r.lo[0]) * (r.hi[1] - r.lo[1]);
+      } else if (!r.polygon.empty()) {
+        double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+        for (const auto &p : r.polygon) xlo = std::min(xlo, p[0]), xhi = std::max(xhi, p[0]), ylo = std::min(ylo, p[1]), yhi = std::max(yhi, p[1]);
+        area += (xhi - xlo) * (yhi - ylo);
+      }
+    }
+    const double n = area / (l0 * l0);
+    if (n > 2147483647.0) {
+      const Fields f = open_map(top.get("resolution"), top.owner, "resolution", kResolution);
+      err(f.get("l0") ? f.get("l0") : top.owner, "resolution.l0",
+          "about " + fmt(n) + " fluid particles at l0 = " + fmt(l0) + " (bounding boxes of the fluid): more than the 2^31 - 1 rows PETSc's 32-bit indices allow");
     }
   }
 
