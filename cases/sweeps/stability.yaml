@@ -17,7 +17,7 @@ sweep:
     # a violent impact on a vertical wall (S5), zero freeboard (T3), a submerged crest (h0 0.30 > 0.256)
     - {name: vertical_impact, resolution.l0: 0.02, time.dt: 2.0e-3, seawall.slope: vertical}
     - {name: zero_freeboard, case: ../t3_direct.yaml, resolution.l0: 0.02, time.dt: 2.0e-3}
-    - {name: submerged, case: ../t3_direct.yaml, resolution.l0: 0.02, time.dt: 2.0e-3, water.depth: 0.30}
+    - {name: submerged, case: ../t3_direct.yaml, resolution.l0: 0.02, time.dt: 2.0e-3, water.depth: 0.30, flume.bed: "[[0, 0], [7.0, 0], [15.0, 0.4]]"}   # the longer wave in deeper water needs the full flume
     # resolution: very coarse, and fine for a short run
     - {name: coarse_0.02, resolution.l0: 0.02, time.dt: 2.0e-3}
     - {name: fine_0.0025, resolution.l0: 0.0025, time.dt: 2.5e-4, time.end: 0.1}

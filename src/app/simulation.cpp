@@ -22,8 +22,18 @@
 namespace cpm::app {
 
 namespace {
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+volatile std::sig_atomic_t g_signal = 0, g_in_time_loop = 0;
+extern "C" void on_stop_signal(int sig)
+{
+  // Before the time loop there is nothing to checkpoint: stop at once, as without the handler
+  // (a long setup, such as generating particles, would otherwise ignore the signal).
+  if (!g_in_time_loop) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_signal = sig;
+}
 
 std::string utc_now()
 {
@@ -473,6 +483,7 @@ PetscErrorCode Simulation::run()
   PetscFunctionBeginUser;
   const double wall_start = MPI_Wtime();
   m_run_start = wall_start;
+  g_in_time_loop = 1;
   PetscCall(PetscLogStagePush(events::stage_timeloop));
   // a continuation's first state is the checkpoint's, already sampled and written by the run it continues
   if (m_restart_path.empty()) PetscCall(sample_and_write(true));
@@ -543,6 +554,7 @@ PetscErrorCode Simulation::run()
     }
   }
   PetscCall(PetscLogStagePop());
+  g_in_time_loop = 0;
   const double wall = MPI_Wtime() - wall_start;
   if (ierr) {
     const char *text = nullptr;

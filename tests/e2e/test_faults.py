@@ -19,7 +19,7 @@ import pytest
 from conftest import ENV, EXE, ROOT, run_case
 
 CASES = ROOT / "tests" / "e2e" / "cases"
-SPILL = {"time.end": 0.45, "output.snapshot_interval": 0.05, "output.checkpoint_interval": 0.05, "output.timeseries_interval": 0}
+SPILL = {"time.end": float(os.environ.get("CPM_KILL_END", "0.45")), "output.snapshot_interval": 0.05, "output.checkpoint_interval": 0.05, "output.timeseries_interval": 0}
 
 
 def restart(checkpoint: Path, out: Path, ranks: int, extra=None) -> subprocess.CompletedProcess:
@@ -129,11 +129,16 @@ def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
                   sum((["-set", "%s=%s" % kv] for kv in SPILL.items()), [])
         proc = subprocess.Popen(cmd + ["-set", "output.monitor_every=0"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                 start_new_session=True)
-        time.sleep(rng.uniform(0.4, 0.4 + 1.2 * duration))
+        # the kills are spread over the run: each within about twice its share of the run's time
+        # (the startup of mpirun and the solver included)
+        time.sleep(rng.uniform(0.3, 0.6 + 2.0 * duration / kills))
+        alive = proc.poll() is None
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         problems = check_outputs_complete(out) if out.exists() else []
-        report.append((k, ckpt_step(ck) if ck.exists() else None, problems))
+        report.append((k, ckpt_step(ck) if ck.exists() else None, problems + ([] if alive else ["(the run had ended before the kill)"])))
+        if not alive:
+            break
     ck = out / "checkpoint.h5"
     p = restart(ck, out, 2) if ck.exists() else run_case(str(CASES / "spill.yaml"), out, ranks=2, sets=SPILL, check=False)
     assert p.returncode == 0, p.stdout + p.stderr
@@ -152,8 +157,10 @@ def test_killed_at_random_moments_nothing_is_corrupt_and_the_run_completes(spill
     report = kill_and_resume(spill_reference, tmp_path, seed=int(os.environ.get("CPM_KILL_SEED", "7")), kills=kills)
     for k, step, problems in report:
         print("kill %s: last checkpoint at step %s, %s" % (k, step, "; ".join(problems) if problems else "every file complete"))
-    bad = [r for r in report if r[2]]
+    bad = [r for r in report if [p for p in r[2] if not p.startswith("(the run had ended")]]
     assert not bad, bad
+    hits = sum(1 for r in report[:-1] if not r[2])
+    assert hits >= max(1, (kills * 3) // 4), "too few kills hit a running run: %s" % report
 
 
 def test_a_particle_outside_the_domain_stops_the_run_when_asked(tmp_path):

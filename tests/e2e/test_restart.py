@@ -161,3 +161,16 @@ def test_restart_rejects_a_file_that_is_not_a_checkpoint(tmp_path):
     assert "not a cpm-petsc checkpoint" in proc.stderr + proc.stdout
     missing = restart(tmp_path / "missing.h5", tmp_path / "o2", 1, check=False)
     assert missing.returncode != 0 and "missing.h5" in missing.stderr + missing.stdout
+
+
+def test_a_signal_during_setup_stops_at_once(tmp_path):
+    """Before the time loop there is nothing to checkpoint: SIGTERM ends the process right away
+    (generating a large case took minutes and ignored it)."""
+    proc = subprocess.Popen([str(EXE), "-case", str(ROOT / "cases" / "t2.yaml"), "-out", str(tmp_path / "o"), "-set", "resolution.l0=0.0015"],
+                            env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(1.0)
+    t0 = time.time()
+    proc.send_signal(signal.SIGTERM)
+    rc = proc.wait(timeout=30)
+    assert rc == -signal.SIGTERM and time.time() - t0 < 5
+    assert not (tmp_path / "o" / "checkpoint.h5").exists()
