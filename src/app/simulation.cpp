@@ -15,6 +15,8 @@
 #include <csignal>
 #include <ctime>
 #include <hdf5.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <unistd.h>
 #include <hypre/HYPRE_config.h>
@@ -215,6 +217,16 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   if (!*input_ok) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscLogStagePush(events::stage_setup));
   m_started = utc_now();
+  {
+    // refused like bad input: one line, exit 1, nothing written
+    bool locked = false;
+    PetscCall(lock_output(&locked));
+    if (!locked) {
+      *input_ok = false;
+      PetscCall(PetscLogStagePop());
+      PetscFunctionReturn(PETSC_SUCCESS);
+    }
+  }
   if (m_rank == 0) {
     std::error_code ec;
     std::filesystem::create_directories(m_out + "/snapshots", ec);
@@ -249,6 +261,43 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
     PetscCall(PetscPrintf(m_comm, "continuing from %s (written by %d rank(s)) at step %" PetscInt_FMT ", t = %g\n", m_restart_path.c_str(), m_restart_ranks, m_ctx.step,
                           (double)m_ctx.t));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Simulation::lock_output(bool *locked)
+{
+  PetscFunctionBeginUser;
+  // Two runs writing one directory would corrupt each other's files; so would the ranks of a run
+  // whose mpirun was killed and which keep going as orphans. Rank 0 holds an exclusive lock on
+  // OUT/.cpm_lock for the run's lifetime (released by the kernel however the process ends).
+  std::string why;
+  if (m_rank == 0) {
+    std::error_code ec;
+    std::filesystem::create_directories(m_out, ec);
+    const std::string path = m_out + "/.cpm_lock";
+    m_lock_fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (m_lock_fd < 0) {
+      why = "cannot create " + path;
+    } else if (::flock(m_lock_fd, LOCK_EX | LOCK_NB) != 0) {
+      char buf[64] = "";
+      const ssize_t n = ::pread(m_lock_fd, buf, sizeof buf - 1, 0);
+      why = "output directory " + m_out + " is in use by another run (pid " + std::string(buf, n > 0 ? (std::size_t)n : 0) +
+            ", from " + path + "); wait for it to end or use another -out";
+      ::close(m_lock_fd), m_lock_fd = -1;
+    } else {
+      const std::string pid = std::to_string(::getpid());
+      if (::ftruncate(m_lock_fd, 0) != 0 || ::pwrite(m_lock_fd, pid.data(), pid.size(), 0) < 0) why = "cannot write " + path;
+    }
+  }
+  int bad = why.empty() ? 0 : 1;
+  PetscCallMPI(MPI_Bcast(&bad, 1, MPI_INT, 0, m_comm));
+  if (bad) PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s; nothing was run\n", why.c_str()));
+  *locked = !bad;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+Simulation::~Simulation()
+{
+  if (m_lock_fd >= 0) ::close(m_lock_fd);
 }
 
 PetscErrorCode Simulation::restore_particles()

@@ -113,6 +113,18 @@ def check_outputs_complete(out: Path) -> list:
     return problems
 
 
+def kill_session(sid: int) -> None:
+    """SIGKILL every process of a session: mpirun puts each rank in its own process group, so
+    killing mpirun's group alone would leave the ranks running as orphans."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[3]) == sid:  # field 6 of /proc/PID/stat: the session id
+                os.kill(int(stat.parent.name), signal.SIGKILL)
+        except (OSError, ValueError, IndexError):
+            pass
+
+
 def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
     """Kill a spill run at random moments (SIGKILL to mpirun and the ranks), check the files after
     each kill, continue from the last checkpoint; at the end compare with the reference."""
@@ -127,16 +139,19 @@ def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
         else:
             cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-case", str(CASES / "spill.yaml"), "-out", str(out)] + \
                   sum((["-set", "%s=%s" % kv] for kv in SPILL.items()), [])
-        proc = subprocess.Popen(cmd + ["-set", "output.monitor_every=0"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        log = open(work / ("attempt_%02d.log" % k), "w")
+        proc = subprocess.Popen(cmd + ["-set", "output.monitor_every=0"], env=ENV, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
         # the kills are spread over the run: each within about twice its share of the run's time
         # (the startup of mpirun and the solver included)
         time.sleep(rng.uniform(0.3, 0.6 + 2.0 * duration / kills))
         alive = proc.poll() is None
-        os.killpg(proc.pid, signal.SIGKILL)
+        kill_session(proc.pid)
         proc.wait()
         problems = check_outputs_complete(out) if out.exists() else []
-        report.append((k, ckpt_step(ck) if ck.exists() else None, problems + ([] if alive else ["(the run had ended before the kill)"])))
+        log.close()
+        ended = "(the run had ended before the kill, exit %s: %s)" % (proc.returncode, (work / ("attempt_%02d.log" % k)).read_text()[-300:].strip())
+        report.append((k, ckpt_step(ck) if ck.exists() else None, problems + ([] if alive else [ended])))
         if not alive:
             break
     ck = out / "checkpoint.h5"
@@ -189,3 +204,23 @@ def test_out_of_disk_stops_cleanly_and_keeps_the_earlier_outputs(tmp_path):
         assert not check_outputs_complete(out)
     finally:
         subprocess.run(["umount", str(mnt)], capture_output=True)
+
+
+def test_a_second_run_into_a_busy_directory_is_refused(tmp_path):
+    out = tmp_path / "busy"
+    first = subprocess.Popen(["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-case", str(ROOT / "cases" / "hydrostatic.yaml"), "-out", str(out),
+                              "-set", "time.end=30", "-set", "output.monitor_every=0"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and not (out / "timeseries.csv").exists():
+            time.sleep(0.1)
+        second = run_case("hydrostatic", out, ranks=1, sets={"time.end": 0.1}, check=False)
+        assert second.returncode == 1 and "is in use by another run (pid" in second.stderr, second.stderr
+        assert first.poll() is None, "the first run goes on"
+    finally:
+        kill_session(first.pid)
+        first.wait()
+    # once it is gone (however it ended), the directory is free again
+    again = run_case("hydrostatic", out, ranks=1, sets={"time.end": 0.02})
+    assert again.returncode == 0

@@ -42,6 +42,10 @@ void install_signal_handlers();
 
 class Simulation {
 public:
+  Simulation() = default;
+  Simulation(const Simulation &) = delete;
+  Simulation &operator=(const Simulation &) = delete;
+  ~Simulation();
   /// \brief Parse the command line and the case, create output and the initial state.
   /// On invalid input, prints every problem to stderr and sets *input_ok = false (no output written).
   PetscErrorCode setup(int argc, char **argv, bool *input_ok);
@@ -73,6 +77,7 @@ public:
 private:
   PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
   PetscErrorCode create_particles();
+  PetscErrorCode lock_output(bool *locked);
   PetscErrorCode restore_particles();
   PetscErrorCode restore_run_state();
   PetscErrorCode open_timeseries();
@@ -128,6 +133,7 @@ private:
   time::StepContext m_good_ctx;
   std::vector<long long> m_good_lines;
   std::string m_started, m_ended, m_command_line;
+  int m_lock_fd = -1; ///< rank 0: flock on OUT/.cpm_lock
 };
 
 } // namespace cpm::app
