@@ -289,9 +289,17 @@ def _forward_stop(signum, frame) -> None:
     global _STOPPING
     _STOPPING = True
     for proc in list(_RUNNING):
+        signal_session(proc.pid, signal.SIGTERM)
+
+
+def signal_session(sid: int, sig: int) -> None:
+    """Signal every process of a session: mpirun puts each rank in a process group of its own, so
+    its group alone would miss the ranks (and mpirun's own forwarding can come too late)."""
+    for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
-            os.killpg(proc.pid, signal.SIGTERM)
-        except OSError:
+            if int(stat.read_text().rsplit(")", 1)[1].split()[3]) == sid:
+                os.kill(int(stat.parent.name), sig)
+        except (OSError, ValueError, IndexError):
             pass
 
 

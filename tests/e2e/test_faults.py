@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from conftest import ENV, EXE, ROOT, run_case
+from cpmflume.sweep import signal_session
 
 CASES = ROOT / "tests" / "e2e" / "cases"
 SPILL = {"time.end": float(os.environ.get("CPM_KILL_END", "0.45")), "output.snapshot_interval": 0.05, "output.checkpoint_interval": 0.05, "output.timeseries_interval": 0}
@@ -116,13 +117,7 @@ def check_outputs_complete(out: Path) -> list:
 def kill_session(sid: int) -> None:
     """SIGKILL every process of a session: mpirun puts each rank in its own process group, so
     killing mpirun's group alone would leave the ranks running as orphans."""
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-            if int(fields[3]) == sid:  # field 6 of /proc/PID/stat: the session id
-                os.kill(int(stat.parent.name), signal.SIGKILL)
-        except (OSError, ValueError, IndexError):
-            pass
+    signal_session(sid, signal.SIGKILL)
 
 
 def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:

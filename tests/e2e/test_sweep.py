@@ -103,7 +103,7 @@ def test_an_interrupted_run_continues_from_its_checkpoint(tmp_path):
 sweep:
   name: resume
   case: {CASES / 'spill.yaml'}
-  set: {{time.end: 1.0, output.snapshot_interval: 0, output.timeseries_interval: 0, resolution.l0: 0.03}}
+  set: {{time.end: 4.0, output.snapshot_interval: 0, output.timeseries_interval: 0, resolution.l0: 0.03}}
 """)
     out = tmp_path / "o"
     proc = subprocess.Popen([PY, "-m", "cpmflume", "sweep", "run", str(spec), "--out", str(out)], env=PYENV,
@@ -122,7 +122,7 @@ sweep:
     assert p.returncode == 0, p.stdout
     assert "-restart" in (out / "runs" / "base.log").read_text()
     s2 = summary(out / "runs" / "base")
-    assert s2["status"] == "completed" and s2["provenance"]["segment"] == 1 and s2["t_end"] == pytest.approx(1.0)
+    assert s2["status"] == "completed" and s2["provenance"]["segment"] == 1 and s2["t_end"] == pytest.approx(4.0)
 
 
 # ------------------------------------------------------------------------------------------------
