@@ -519,7 +519,9 @@ PetscErrorCode Simulation::monitor(double wall_start)
   PetscFunctionBeginUser;
   const int every = m_spec.output.monitor_every;
   if (!m_monitor || every <= 0 || m_ctx.step % every) PetscFunctionReturn(PETSC_SUCCESS);
-  const double elapsed = MPI_Wtime() - wall_start, frac = m_ctx.t / m_spec.time.end;
+  // a continuation's clock starts at its checkpoint: the rate is this segment's
+  const double elapsed = MPI_Wtime() - wall_start, span = m_spec.time.end - m_t_segment_start;
+  const double frac = span > 0 ? (m_ctx.t - m_t_segment_start) / span : 1.0;
   const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0;
   PetscCall(PetscPrintf(m_comm, "step %6" PetscInt_FMT "  t %.4f  dt %.2e  ppe %3" PetscInt_FMT " its  |v|max %.3f  fallbacks %" PetscInt_FMT "  ETA %02d:%02d:%02d\n", m_ctx.step,
                         (double)m_ctx.t, (double)m_ctx.dt, m_ctx.ppe.iterations, (double)m_ctx.v_max, m_ctx.surface_fallbacks, (int)(eta / 3600),
@@ -532,6 +534,7 @@ PetscErrorCode Simulation::run()
   PetscFunctionBeginUser;
   const double wall_start = MPI_Wtime();
   m_run_start = wall_start;
+  m_t_segment_start = m_ctx.t;
   g_in_time_loop = 1;
   PetscCall(PetscLogStagePush(events::stage_timeloop));
   // a continuation's first state is the checkpoint's, already sampled and written by the run it continues

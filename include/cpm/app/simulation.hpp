@@ -127,6 +127,7 @@ private:
   Real m_next_checkpoint = 0;
   double m_wall_before = 0;          ///< wall time of the segments before this one
   double m_last_checkpoint_wall = 0, m_run_start = 0;
+  Real m_t_segment_start = 0; ///< t at the start of this segment (0, or the checkpoint's)
   PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
