@@ -545,7 +545,7 @@ PetscErrorCode Simulation::run()
   while (m_ctx.t < m_spec.time.end * (1 - 1e-12) && (m_max_steps < 0 || m_ctx.step < m_max_steps)) {
     long long n_local = (long long)m_integ.particles.n_owned, n_global = 0;
     // the state at the start of the step, kept for checkpoint_before_failure.h5
-    m_good = m_integ.particles;
+    m_good.copy_owned_from(m_integ.particles);
     m_good_ctx = m_ctx;
     m_good_lines = m_integ.line_counters();
     // PETSc's default handler ends every rank but 0 on a collective error; return instead, so all

@@ -57,4 +57,14 @@ void ParticleStore::compact_owned(const std::vector<std::uint8_t> &keep)
   resize(n_owned);
 }
 
+void ParticleStore::copy_owned_from(const ParticleStore &o)
+{
+  const std::size_t n = o.n_owned;
+  auto take = [n](auto &dst, const auto &src) { dst.assign(src.begin(), src.begin() + n); };
+  take(x, o.x), take(y, o.y), take(u, o.u), take(v, o.v), take(p, o.p), take(nx, o.nx), take(ny, o.ny);
+  take(gid, o.gid), take(link, o.link), take(body, o.body), take(kind, o.kind);
+  take(free_surface, o.free_surface), take(row, o.row);
+  n_owned = n, n_ghost = 0;
+}
+
 } // namespace cpm::particles

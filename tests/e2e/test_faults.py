@@ -86,7 +86,7 @@ def check_outputs_complete(out: Path) -> list:
     """Every file under out is complete and readable, or a leftover .tmp; returns the problems."""
     problems = []
     for f in sorted(out.rglob("*")):
-        if f.is_dir() or f.suffix == ".tmp" or f.name.endswith(".h5.tmp"):
+        if f.is_dir() or f.suffix == ".tmp":
             continue
         try:
             if f.suffix == ".h5":

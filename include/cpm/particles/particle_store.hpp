@@ -45,6 +45,9 @@ public:
   /// Keep owned particles with keep[i] != 0, in order. Drops ghosts.
   void compact_owned(const std::vector<std::uint8_t> &keep);
   void drop_ghosts() { resize(n_owned), n_ghost = 0; }
+  /// Become a copy of other's owned particles (persistent fields and flags, no ghosts); reuses
+  /// this store's capacity, so a copy every step allocates nothing after the first.
+  void copy_owned_from(const ParticleStore &other);
 
 private:
   std::vector<ParticleRecord> m_scratch;
