@@ -18,7 +18,7 @@ import numpy as np
 from .run import Run, Snapshot, load_run
 
 #: Columns that ``compare`` leaves out unless asked for: the abscissa and solver diagnostics.
-COMPARE_SKIP = ("t", "step", "dt", "ppe_iterations")
+COMPARE_SKIP = ("t", "step", "dt", "ppe_iterations", "imbalance")
 
 
 class CLIError(Exception):

@@ -29,11 +29,11 @@ G = 9.81
 
 #: Units of the time series columns, by full column name or by quantity (the part after the dot).
 _COLUMN_UNITS: Dict[str, str] = {
-    "t": "s", "dt": "s", "step": "-", "ppe_iterations": "-",
+    "t": "s", "dt": "s", "step": "-", "ppe_iterations": "-", "imbalance": "-",
     "x": "m", "h": "m", "p": "Pa", "ke": "J/m", "volume": "m²",
 }
 _COLUMN_NAMES: Dict[str, str] = {
-    "dt": "time step", "step": "step", "ppe_iterations": "PPE iterations",
+    "dt": "time step", "step": "step", "ppe_iterations": "PPE iterations", "imbalance": "slab imbalance (max / mean)",
     "x": "front position", "h": "column height", "p": "pressure", "ke": "kinetic energy",
     "volume": "fluid volume",
 }

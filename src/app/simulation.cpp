@@ -189,8 +189,7 @@ PetscErrorCode Simulation::create_particles()
   std::vector<Real> xs(gen.size()), ws(gen.size());
   for (std::size_t k = 0; k < gen.size(); ++k) {
     xs[k] = gen[k].x;
-    // cost weights: fluid rows carry the most work, dummies have no row
-    ws[k] = gen[k].kind == Kind::fluid ? 1.0 : gen[k].kind == Kind::wall ? 0.6 : 0.2;
+    ws[k] = decomp::cost_weight(gen[k].kind);
     ++m_counts[(int)gen[k].kind];
   }
   decomp::SlabPartition slabs;
@@ -315,7 +314,7 @@ PetscErrorCode Simulation::restore_particles()
                (int)slabs.cuts().size(), m_size);
   } else {
     std::vector<Real> xs(recs.size()), ws(recs.size());
-    for (std::size_t k = 0; k < recs.size(); ++k) xs[k] = recs[k].x, ws[k] = recs[k].kind == (int)Kind::fluid ? 1.0 : recs[k].kind == (int)Kind::wall ? 0.6 : 0.2;
+    for (std::size_t k = 0; k < recs.size(); ++k) xs[k] = recs[k].x, ws[k] = decomp::cost_weight((Kind)recs[k].kind);
     slabs.set_balanced(m_size, xs, ws);
   }
   auto &ps = m_integ.particles;
@@ -350,6 +349,10 @@ PetscErrorCode Simulation::restore_run_state()
   m_ppe_rows_total = S.ints["ppe_rows_total"];
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
+  m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
+  m_ctx.imbalance = std::max(1.0, S.reals["imbalance"]), m_ctx.work_imbalance = std::max(1.0, S.reals["work_imbalance"]);
+  m_imbalance_sum = S.reals["imbalance_sum"], m_imbalance_max = std::max(1.0, S.reals["imbalance_max"]);
+  m_work_imbalance_sum = S.reals["work_imbalance_sum"], m_work_imbalance_max = std::max(1.0, S.reals["work_imbalance_max"]);
   m_csv_rows = S.ints["timeseries_rows"];
   m_wall_before = S.reals["wall_time_total"];
   m_segment = S.ints["segment"] + 1;
@@ -374,7 +377,7 @@ PetscErrorCode Simulation::open_timeseries()
   if (m_rank == 0) {
     std::vector<std::string> cols = {"t"};
     if (m_spec.wave.has_time_origin) cols.push_back("t_lab");
-    cols.insert(cols.end(), {"step", "dt", "ppe_iterations", "fluid", "removed"});
+    cols.insert(cols.end(), {"step", "dt", "ppe_iterations", "fluid", "removed", "imbalance"});
     if (m_integ.paddle()) cols.insert(cols.end(), {"paddle.x", "paddle.u"});
     cols.insert(cols.end(), m_probes.names().begin(), m_probes.names().end());
     m_runfile.setup(m_out + "/run.h5", cols);
@@ -441,7 +444,10 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
   S.ints["ppe_rows_total"] = m_ppe_rows_total;
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
-  S.ints["dry_contact"] = m_dry_contact;
+  S.ints["dry_contact"] = m_dry_contact, S.ints["rebalances"] = ctx.rebalances;
+  S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;
+  S.reals["imbalance_sum"] = m_imbalance_sum, S.reals["imbalance_max"] = m_imbalance_max;
+  S.reals["work_imbalance_sum"] = m_work_imbalance_sum, S.reals["work_imbalance_max"] = m_work_imbalance_max;
   S.ints["timeseries_rows"] = m_csv_rows, S.ints["segment"] = m_segment, S.ints["ranks"] = m_size;
   // every rank measures its own clock; rank 0's is the run's
   double wall = m_wall_before + (MPI_Wtime() - m_run_start);
@@ -483,7 +489,8 @@ PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
     if (m_csv) {
       std::fprintf(m_csv, "%.9g,", (double)m_ctx.t);
       if (m_spec.wave.has_time_origin) std::fprintf(m_csv, "%.9g,", (double)(m_ctx.t - m_time_origin));
-      std::fprintf(m_csv, "%lld,%.6g,%lld,%lld,%lld", (long long)m_ctx.step, (double)m_ctx.dt, (long long)m_ctx.ppe.iterations, n_fluid, (long long)m_ctx.removed_total);
+      std::fprintf(m_csv, "%lld,%.6g,%lld,%lld,%lld,%.9g", (long long)m_ctx.step, (double)m_ctx.dt, (long long)m_ctx.ppe.iterations, n_fluid, (long long)m_ctx.removed_total,
+                   (double)m_ctx.imbalance);
       if (m_integ.paddle()) std::fprintf(m_csv, ",%.12g,%.9g", (double)m_integ.paddle_position(m_ctx.t), (double)m_integ.paddle_velocity(m_ctx.t));
       for (Real v : m_probes.values()) std::fprintf(m_csv, ",%.9g", (double)v);
       std::fprintf(m_csv, "\n");
@@ -492,7 +499,7 @@ PetscErrorCode Simulation::sample_and_write(bool force_snapshot)
       m_row.clear();
       m_row.push_back(m_ctx.t);
       if (m_spec.wave.has_time_origin) m_row.push_back(m_ctx.t - m_time_origin);
-      m_row.insert(m_row.end(), {(double)m_ctx.step, m_ctx.dt, (double)m_ctx.ppe.iterations, (double)n_fluid, (double)m_ctx.removed_total});
+      m_row.insert(m_row.end(), {(double)m_ctx.step, m_ctx.dt, (double)m_ctx.ppe.iterations, (double)n_fluid, (double)m_ctx.removed_total, m_ctx.imbalance});
       if (m_integ.paddle()) m_row.insert(m_row.end(), {m_integ.paddle_position(m_ctx.t), m_integ.paddle_velocity(m_ctx.t)});
       m_row.insert(m_row.end(), m_probes.values().begin(), m_probes.values().end());
       m_runfile.append(m_row);
@@ -576,6 +583,8 @@ PetscErrorCode Simulation::run()
     m_ppe_rows_total += m_ctx.ppe.rows_global;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
     m_dry_contact += m_ctx.dry_contact;
+    m_imbalance_sum += m_ctx.imbalance, m_imbalance_max = std::max<double>(m_imbalance_max, m_ctx.imbalance);
+    m_work_imbalance_sum += m_ctx.work_imbalance, m_work_imbalance_max = std::max<double>(m_work_imbalance_max, m_ctx.work_imbalance);
     // an output that fails (a full disk) stops the run like a numerical fault, on every rank
     PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
     ierr = sample_and_write(false);
@@ -746,6 +755,12 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
+  {
+    const double n = std::max(1.0, (double)m_ctx.step);
+    js << "  \"balance\": {\"interval\": " << m_spec.balance.interval << ", \"threshold\": " << num(m_spec.balance.threshold) << ", \"rebalances\": " << m_ctx.rebalances
+       << ", \"imbalance_mean\": " << num(m_ctx.step ? m_imbalance_sum / n : 1.0) << ", \"imbalance_max\": " << num(m_imbalance_max)
+       << ", \"stencil_time_imbalance_mean\": " << num(m_ctx.step ? m_work_imbalance_sum / n : 1.0) << ", \"stencil_time_imbalance_max\": " << num(m_work_imbalance_max) << "},\n";
+  }
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
      << ", \"dry_wall_contact\": " << m_dry_contact << "},\n";
   js << "  \"status\": \"" << m_status << "\",\n";

@@ -620,7 +620,8 @@ struct Fields {
   const Node *get(const std::string &key) const { return map ? map->find(key) : nullptr; }
 };
 
-const std::vector<std::string> kTop = {"case", "fluid", "geometry", "flume", "seawall", "water", "wave", "resolution", "time", "numerics", "probes", "output", "petsc"};
+const std::vector<std::string> kTop = {"case", "fluid", "geometry", "flume", "seawall", "water", "wave", "resolution", "time", "numerics", "balance", "probes", "output", "petsc"};
+const std::vector<std::string> kBalance = {"interval", "threshold"};
 const std::vector<std::string> kFlume = {"bed", "wall_height"};
 const std::vector<std::string> kWater = {"depth"};
 const std::vector<std::string> kSeawall = {"type", "slope", "crest", "crest_width", "lee_run", "toe", "toe_level", "points"};
@@ -636,9 +637,9 @@ const std::vector<std::string> kResolution = {"l0", "jitter", "seed"};
 const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "on_cfl_breach"};
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
                                             "source", "density_weight", "artificial_viscosity", "dry_wall_surface", "min_neighbors",
-                                            "rcond_min", "shifting", "collision", "on_penetration", "on_escape", "wall_row",
+                                            "rcond_min", "stencil_fallback_limit", "shifting", "collision", "on_penetration", "on_escape", "wall_row",
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
-const std::vector<std::string> kShifting = {"enabled", "coefficient", "max_fraction", "surface_tangential"};
+const std::vector<std::string> kShifting = {"enabled", "scaling", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every", "fields", "compression", "checkpoint_interval",
                                          "checkpoint_wall_interval"};
@@ -683,6 +684,7 @@ public:
     check_size(top, s);
     do_time(top, s);
     do_numerics(top, s);
+    do_balance(top, s);
     do_probes(top, s);
     do_output(top, s);
     do_petsc(top, s);
@@ -1367,9 +1369,11 @@ private:
     opt_bool(f, "dry_wall_surface", &m.dry_wall_surface);
     opt_integer(f, "min_neighbors", &m.min_neighbors, 5, 60);
     opt_number(f, "rcond_min", &m.rcond_min, Range::oo(0, 1));
+    opt_number(f, "stencil_fallback_limit", &m.stencil_fallback_limit, Range::cc(0, 1));
     {
       Fields g = open_map(f.get("shifting"), f.owner, "numerics.shifting", kShifting);
       opt_bool(g, "enabled", &m.shifting.enabled);
+      opt_enum(g, "scaling", &m.shifting.scaling, {"step", "velocity"});
       opt_number(g, "coefficient", &m.shifting.coefficient, Range::ge(0));
       opt_number(g, "max_fraction", &m.shifting.max_fraction, Range::cc(0, 0.5));
       opt_bool(g, "surface_tangential", &m.shifting.surface_tangential);
@@ -1561,6 +1565,12 @@ private:
       want -= L;
     }
     return pts.back();
+  }
+
+  void do_balance(const Fields &top, CaseSpec &s) {
+    Fields f = open_map(top.get("balance"), top.owner, "balance", kBalance);
+    opt_integer(f, "interval", &s.balance.interval, 0, std::numeric_limits<int>::max());
+    opt_number(f, "threshold", &s.balance.threshold, Range::ge(1));
   }
 
   void do_output(const Fields &top, CaseSpec &s) {
@@ -1944,8 +1954,10 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  dry_wall_surface: " << b2s(m.dry_wall_surface) << "\n";
     o << "  min_neighbors: " << m.min_neighbors << "\n";
     o << "  rcond_min: " << num_text(m.rcond_min) << "\n";
+    o << "  stencil_fallback_limit: " << num_text(m.stencil_fallback_limit) << "\n";
     o << "  shifting:\n";
     o << "    enabled: " << b2s(m.shifting.enabled) << "\n";
+    o << "    scaling: " << ename(m.shifting.scaling, {"step", "velocity"}) << "\n";
     o << "    coefficient: " << num_text(m.shifting.coefficient) << "\n";
     o << "    max_fraction: " << num_text(m.shifting.max_fraction) << "\n";
     o << "    surface_tangential: " << b2s(m.shifting.surface_tangential) << "\n";
@@ -1993,6 +2005,9 @@ std::string to_yaml(const CaseSpec &s) {
       default: break;
       }
     }
+    o << "balance:\n";
+    o << "  interval: " << s.balance.interval << "\n";
+    o << "  threshold: " << num_text(s.balance.threshold) << "\n";
     o << "output:\n";
     o << "  dir: " << quoted(s.output.dir) << "\n";
     o << "  snapshot_interval: " << num_text(s.output.snapshot_interval) << "\n";

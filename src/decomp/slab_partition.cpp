@@ -63,6 +63,14 @@ int SlabPartition::owner(Real x) const
   return (int)(it - m_cuts.begin()) - 1;
 }
 
+bool SlabPartition::fits(Real halo_width, Real x_min, Real x_max) const
+{
+  if (n_ranks() == 1) return true;
+  for (int r = 0; r < n_ranks(); ++r)
+    if (std::min(hi(r), x_max) - std::max(lo(r), x_min) < halo_width) return false;
+  return true;
+}
+
 PetscErrorCode SlabPartition::check_width(MPI_Comm comm, Real halo_width, Real x_min, Real x_max) const
 {
   PetscFunctionBeginUser;

@@ -61,14 +61,6 @@ Real lattice_number_density(Real l0, Real radius)
   return n0;
 }
 
-Real wendland(Real r, Real h) noexcept
-{
-  const Real q = r / h;
-  if (q >= 2.0) return 0.0;
-  const Real t = 1.0 - 0.5 * q;
-  return 7.0 / (4.0 * M_PI * h * h) * t * t * t * t * (2.0 * q + 1.0);
-}
-
 Real lattice_wendland_density(Real l0, Real h)
 {
   Real n0 = 0;

@@ -83,7 +83,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
         const std::size_t j = nl[k];
         if ((Kind)ps.kind[j] != Kind::fluid) continue;
-        const Real w = wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius);
+        const Real w = wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius);
         wsum += w;
       }
       scale = scale > 0 ? 4 * scale : 1.0;
@@ -91,7 +91,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
       for (std::size_t k = nl.begin(i); k < nl.end(i) && wsum > 0; ++k) {
         const std::size_t j = nl[k];
         if ((Kind)ps.kind[j] != Kind::fluid) continue;
-        const Real w = scale * wls::weight(wls::Weight::mps, std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
+        const Real w = scale * wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
         rhs += w * rho0 * (ex * (ps.x[i] - ps.x[j]) + ey * (ps.y[i] - ps.y[j]));
         if (ps.row[j] >= 0) m_rowbuf.emplace_back(ps.row[j], -w);
       }

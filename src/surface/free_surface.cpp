@@ -52,7 +52,7 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
     int m = 0, fluid_near = 0;
     for (std::size_t k = nl.begin(i); k < nl.end(i) && m < max_arcs; ++k) {
       const std::size_t j = nl[k];
-      const Real dx = x[j] - x[i], dy = y[j] - y[i], d = std::hypot(dx, dy);
+      const Real dx = x[j] - x[i], dy = y[j] - y[i], d = dist(dx, dy);
       if (d >= twoR || d <= 0) continue;
       // fluid in front of the wall (its inward half-space, with a quarter-l0 margin)
       fluid_near += (Kind)kind[j] == Kind::fluid && dx * nx[i] + dy * ny[i] > -0.25 * prm.radius;

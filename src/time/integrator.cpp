@@ -175,11 +175,37 @@ PetscErrorCode Integrator::remove_escaped(StepContext &ctx)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode Integrator::balance(StepContext &ctx)
+{
+  const ParticleStore &ps = particles;
+  const auto &b = m_spec.balance;
+  PetscFunctionBeginUser;
+  if (m_slabs.n_ranks() == 1 || b.interval <= 0 || ctx.step % b.interval != 0) PetscFunctionReturn(PETSC_SUCCESS);
+  m_weight.resize(ps.n_owned);
+  Real w[2] = {0, m_work_time}, wmax[2], wsum[2];
+  for (std::size_t i = 0; i < ps.n_owned; ++i) w[0] += m_weight[i] = decomp::cost_weight((Kind)ps.kind[i]);
+  PetscCallMPI(MPI_Allreduce(w, wmax, 2, MPIU_REAL, MPI_MAX, m_comm));
+  PetscCallMPI(MPI_Allreduce(w, wsum, 2, MPIU_REAL, MPI_SUM, m_comm));
+  const Real n = m_slabs.n_ranks();
+  ctx.imbalance = wsum[0] > 0 ? wmax[0] * n / wsum[0] : 1;
+  ctx.work_imbalance = wsum[1] > 0 ? wmax[1] * n / wsum[1] : 1;
+  if (ctx.imbalance <= b.threshold) PetscFunctionReturn(PETSC_SUCCESS);
+  decomp::SlabPartition cut;
+  PetscCall(cut.rebalance(m_comm, std::vector<Real>(ps.x.begin(), ps.x.begin() + ps.n_owned), m_weight, 0.25 * m_prm.l0));
+  // a flume too short for balanced slabs of halo width keeps its cut (the setup check passed on it)
+  if (!cut.fits(m_prm.halo_width, m_dom_lo[0], m_dom_hi[0])) PetscFunctionReturn(PETSC_SUCCESS);
+  m_slabs = cut;
+  ++ctx.rebalances;
+  PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": slab weights max/mean %.3f > %.3f, slabs re-cut\n", ctx.step, (double)ctx.imbalance, (double)b.threshold));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode Integrator::decompose(StepContext *ctx)
 {
   ParticleStore &ps = particles;
   PetscInt moved = 0;
   PetscFunctionBeginUser;
+  if (ctx) PetscCall(balance(*ctx));
   PetscCall(decomp::migrate(m_comm, m_slabs, ps, &moved));
   if (ctx) ctx->n_moved = moved;
   neighbors::NeighborList::cell_order(ps.x, ps.y, ps.n_owned, m_prm.r_d, m_perm);
@@ -213,17 +239,52 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
   PetscCall(PetscLogEventEnd(events::free_surface, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(events::wls_build, 0, 0, 0, 0));
+  const double t_wls = MPI_Wtime();
   m_walls.stencil_mask(ps, m_nl, m_active, m_want);
   const wls::WlsParams wp{m_prm.spec.weight == casefile::NumericsSpec::Weight::mps ? wls::Weight::mps : wls::Weight::quartic, m_prm.r_d, m_prm.l0,
                           m_prm.spec.min_neighbors, m_prm.spec.rcond_min};
   m_st.build(ps.x, ps.y, m_nl, m_active, m_want, wp);
+  m_work_time = MPI_Wtime() - t_wls;
   PetscCall(PetscLogEventEnd(events::wls_build, 0, 0, 0, 0));
-  PetscInt counts[4] = {(PetscInt)m_st.n_first, (PetscInt)m_st.n_none, dry, 0};
-  for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (is_fluid(ps, i) && !ps.free_surface[i] && m_st.order[i] != wls::order_second) ++counts[3];
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPIU_INT, MPI_SUM, m_comm));
-  if (ctx) ctx->stencil_first = counts[0], ctx->stencil_none = counts[1], ctx->dry_contact = counts[2], ctx->surface_fallbacks = counts[3];
+  PetscInt counts[5] = {(PetscInt)m_st.n_first, (PetscInt)m_st.n_none, dry, 0, 0};
+  std::size_t first_bad = ps.n_owned;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    ++counts[4];
+    if (!ps.free_surface[i] && m_st.order[i] != wls::order_second) {
+      ++counts[3];
+      if (first_bad == ps.n_owned) first_bad = i;
+    }
+  }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 5, MPIU_INT, MPI_SUM, m_comm));
+  if (ctx) {
+    ctx->stencil_first = counts[0], ctx->stencil_none = counts[1], ctx->dry_contact = counts[2], ctx->surface_fallbacks = counts[3];
+    PetscCall(check_fallbacks(*ctx, counts[3], counts[4], first_bad));
+  }
   PetscCall(m_ppe.number_rows(ps, m_st, m_halo));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad)
+{
+  // A few interior rows without a 2nd-order fit (made p = 0) are a local blemish; many mean the
+  // particle distribution no longer supports the WLS operators, and the pressure field is garbage.
+  const ParticleStore &ps = particles;
+  const Real limit = m_prm.spec.stencil_fallback_limit;
+  PetscFunctionBeginUser;
+  const bool over = n_bad > 0 && (Real)n_bad > limit * (Real)n_fluid;
+  std::ostringstream msg;
+  if (over && first_bad < ps.n_owned) {
+    const std::size_t i = first_bad;
+    std::size_t active = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) active += m_active[k] != 0;
+    msg << "numerical failure at step " << ctx.step << ", t = " << ctx.t << ": " << n_bad << " of " << n_fluid
+        << " fluid particles off the free surface have no usable 2nd-order stencil (more than numerics.stencil_fallback_limit = " << limit
+        << " of the fluid); the first is particle " << ps.gid[i] << " at (" << ps.x[i] << ", " << ps.y[i] << ") with " << active
+        << " active neighbours and " << (m_st.order[i] == wls::order_first ? "a first-order fit only" : "no fit at all")
+        << " (too few neighbours, or the moment matrix below numerics.rcond_min = " << m_prm.spec.rcond_min << ")";
+  }
+  PetscCall(collective_check(m_comm, over && first_bad < ps.n_owned, msg.str(), PETSC_ERR_CONV_FAILED));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -291,7 +352,7 @@ void Integrator::pressure_source(Real dt)
       bool truncated = false;
       for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
         const std::size_t j = m_nl[k];
-        const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+        const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
         if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
         else if (r < re && r > 0) n += re / r - 1.0;
         truncated |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < re);
@@ -321,7 +382,7 @@ void Integrator::update_density()
     Real n = 0;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+      const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
       if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
       else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
     }
@@ -364,7 +425,7 @@ void Integrator::collide()
     if (!is_fluid(ps, i)) continue;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real dx = ps.x[j] - ps.x[i], dy = ps.y[j] - ps.y[i], r = std::hypot(dx, dy);
+      const Real dx = ps.x[j] - ps.x[i], dy = ps.y[j] - ps.y[i], r = dist(dx, dy);
       if (r >= dc || r <= 0) continue;
       const Real nx = dx / r, ny = dy / r;
       const Real vn = (ps.u[i] - ps.u[j]) * nx + (ps.v[i] - ps.v[j]) * ny;
@@ -376,7 +437,7 @@ void Integrator::collide()
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.u[i] += m_du[i], ps.v[i] += m_dv[i];
 }
 
-PetscErrorCode Integrator::shift()
+PetscErrorCode Integrator::shift(Real dt)
 {
   // Fickian shifting (Lind et al. 2012): dr = -A h^2 grad C, grad C from a Wendland kernel with
   // support r_d over every neighbour (solids included, so walls push). In the surface region
@@ -388,6 +449,7 @@ PetscErrorCode Integrator::shift()
   ParticleStore &ps = particles;
   const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient, vol = m_prm.l0 * m_prm.l0;
   const Real cap = m_prm.spec.shifting.max_fraction * m_prm.l0;
+  const bool by_speed = m_prm.spec.shifting.scaling == casefile::ShiftingSpec::Scaling::velocity;
   const std::size_t n = ps.size();
   PetscFunctionBeginUser;
   m_dx.assign(n, 0.0), m_dy.assign(n, 0.0);
@@ -397,11 +459,13 @@ PetscErrorCode Integrator::shift()
     Real cx = 0, cy = 0;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], r = std::hypot(dx, dy);
+      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], r = dist(dx, dy);
       const Real g = wendland_grad_over_r(r, h) * vol;
       cx += g * dx, cy += g * dy;
     }
-    m_dx[i] = -A * h * h * cx, m_dy[i] = -A * h * h * cy;
+    // D = A h^2 per step, or A h |v| dt: the same displacement per distance travelled at any dt
+    const Real D = by_speed ? A * h * std::hypot(ps.u[i], ps.v[i]) * dt : A * h * h;
+    m_dx[i] = -D * cx, m_dy[i] = -D * cy;
     const Real c = std::hypot(cx, cy);
     if (ps.free_surface[i] && c > 0) m_sn_x[i] = -cx / c, m_sn_y[i] = -cy / c;
   }
@@ -416,7 +480,7 @@ PetscErrorCode Integrator::shift()
       for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !ps.free_surface[i]; ++k) {
         const std::size_t j = m_nl[k];
         if (!is_fluid(ps, j) || !ps.free_surface[j]) continue;
-        const Real r = std::hypot(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+        const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
         region = true;
         if (r < best) best = r, nx = m_sn_x[j], ny = m_sn_y[j];
       }
@@ -566,7 +630,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
   if (m_prm.spec.shifting.enabled) {
     PetscCall(m_halo.update({&ps.x, &ps.y, &ps.u, &ps.v}));
-    PetscCall(shift());
+    PetscCall(shift(dt));
   }
   PetscCall(PetscLogEventEnd(events::regularise, 0, 0, 0, 0));
   PetscCall(check_finite(ctx, "velocity or position"));

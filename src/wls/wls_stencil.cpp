@@ -37,13 +37,18 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       const std::size_t j = nl[k];
       const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-      m_h[k] = h, m_k[k] = kk, m_w[k] = active[k] ? weight(prm.weight, std::hypot(h, kk) * prm.l0, rd) : 0.0;
+      m_h[k] = h, m_k[k] = kk, m_w[k] = active[k] ? weight(prm.weight, dist(h, kk) * prm.l0, rd) : 0.0;
     }
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       const Real h = m_h[k], kk = m_k[k], w = m_w[k];
       if (w <= 0) continue;
-      const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
-      M.noalias() += (w * w) * P * P.transpose();
+      // the lower triangle only (15 of 25 products): M is symmetric, and LLT and its rcond read
+      // only that; Eigen's selfAdjointView rankUpdate measured slower than this at 5x5
+      const Real w2 = w * w, P[5] = {h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk};
+      for (int a = 0; a < 5; ++a) {
+        const Real wa = w2 * P[a];
+        for (int b = 0; b <= a; ++b) M(a, b) += wa * P[b];
+      }
       ++count;
     }
     bool second = false;

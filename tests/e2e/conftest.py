@@ -11,6 +11,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 EXE = Path(os.environ.get("CPM_PETSC", ROOT / "build" / "cpm_petsc"))
+# CPM_EXTRA_ARGS: arguments added to every run, to check a numerics variant against the whole suite
+# (e.g. CPM_EXTRA_ARGS="-set numerics.shifting.scaling=velocity")
+EXTRA_ARGS = os.environ.get("CPM_EXTRA_ARGS", "").split()
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1")
 
 
@@ -21,7 +24,7 @@ def run_case(case: str, out: Path, ranks: int = 1, sets: dict | None = None, ext
            "-set", "output.monitor_every=0", "-ppe_ksp_error_if_not_converged"]
     for k, v in (sets or {}).items():
         cmd += ["-set", f"{k}={v}"]
-    cmd += extra or []
+    cmd += (extra or []) + EXTRA_ARGS
     proc = subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=1200)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} exited {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")

@@ -173,6 +173,23 @@ def test_killed_at_random_moments_nothing_is_corrupt_and_the_run_completes(spill
     assert hits >= max(1, (kills * 3) // 4), "too few kills hit a running run: %s" % report
 
 
+def test_stencils_beyond_the_fallbacks_stop_the_run(tmp_path):
+    # rcond_min = 0.5 rejects the 2nd-order fit of about half the interior particles
+    sets = {"time.end": 0.02, "numerics.rcond_min": 0.5}
+    proc = run_case("hydrostatic", tmp_path / "bad", ranks=2, sets=sets, check=False)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    s = json.loads((tmp_path / "bad" / "summary.json").read_text())
+    assert s["status"] == "failed" and s["steps"] == 0
+    for part in ("have no usable 2nd-order stencil", "at step 0", "the first is particle ", "active neighbours", "numerics.rcond_min = 0.5"):
+        assert part in s["failure"], s["failure"]
+    assert (tmp_path / "bad" / "checkpoint_before_failure.h5").exists()
+    # the limit is the user's: allowing every row to fall back runs on, and counts them
+    proc = run_case("hydrostatic", tmp_path / "allowed", ranks=2, sets=sets | {"numerics.stencil_fallback_limit": 1}, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads((tmp_path / "allowed" / "summary.json").read_text())
+    assert s["status"] == "completed" and s["stencil_fallbacks"]["interior_to_surface"] > 100 * s["steps"]
+
+
 def test_a_particle_outside_the_domain_stops_the_run_when_asked(tmp_path):
     out = tmp_path / "escape"
     proc = run_case(str(CASES / "spill.yaml"), out, ranks=2, sets={"numerics.on_escape": "stop"}, check=False)

@@ -92,7 +92,7 @@ def test_other_rank_count_differs_at_solver_tolerance(t2_runs, ranks):
     assert ta.shape == tc.shape
     cols = head.split(",")
     for k, name in enumerate(cols):
-        if name in ("ppe_iterations",):
+        if name in ("ppe_iterations", "imbalance"):
             continue
         scale = max(np.abs(ta[:, k]).max(), 1.0 if name.endswith((".p", ".pdyn")) else 1e-3)
         assert np.abs(ta[:, k] - tc[:, k]).max() <= 1e-5 * scale, name

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from conftest import ROOT, run_case
+from cpmflume import load_run
 from cpmflume.stability import verdict
 
 CASES = ROOT / "tests" / "e2e" / "cases"
@@ -45,3 +47,18 @@ def test_fixed_dt_above_the_cfl_bound_is_never_silent(tmp_path):
     # either it holds (and the breaches are counted) or it stops with its reason
     v = verdict(str(tmp_path))
     assert v["stable"] or (s["status"] == "failed" and s["failure"]), v
+
+
+STILL = {"resolution.l0": 0.05, "time.dt": 5e-3, "time.end": 10, "output.snapshot_interval": 0, "output.timeseries_interval": 0.5}
+
+
+def test_velocity_scaled_shifting_leaves_still_water_still(tmp_path):
+    """The long still-water instability (docs/stability.md) is fed by per-step shifting, which moves
+    particles of still water; shifting scaled by each particle's speed does not, so the lattice keeps
+    round-off level motion where the per-step default already stirs 1e-8 J/m within 10 s."""
+    run_case("hydrostatic", tmp_path / "step", ranks=1, sets=STILL)
+    run_case("hydrostatic", tmp_path / "velocity", ranks=1, sets=STILL | {"numerics.shifting.scaling": "velocity", "numerics.shifting.coefficient": 2})
+    step, vel = (load_run(str(tmp_path / n)).series for n in ("step", "velocity"))
+    assert step["energy.ke"][1:].min() > 1e-9
+    assert vel["energy.ke"].max() < 1e-13
+    assert np.abs(vel["level.h"] - 0.5).max() < 1e-7

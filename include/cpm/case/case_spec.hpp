@@ -117,7 +117,10 @@ struct TimeSpec {
 
 struct ShiftingSpec {
   bool enabled = true;
-  double coefficient = 0.05;   ///< A in dr = -A (kernel radius)^2 grad C, per step
+  /// How far a particle is shifted: per step (dr = -A h^2 grad C, Lind et al. 2012), or scaled by
+  /// its own speed (dr = -A h |v| dt grad C, Skillen et al. 2013), which vanishes in still water.
+  enum class Scaling { step, velocity } scaling = Scaling::step;
+  double coefficient = 0.05;   ///< A (dimensionless; 0.05 suits step scaling, 1-6 velocity scaling)
   double max_fraction = 0.05;  ///< |dr| clamp, fraction of l0, per step
   bool surface_tangential = true;
 };
@@ -140,6 +143,9 @@ struct NumericsSpec {
   bool dry_wall_surface = true;      ///< fluid touching a dry wall particle counts as free surface
   int min_neighbors = 6;
   double rcond_min = 1.0e-6; ///< below: the 2nd-order stencil is rejected (fallback counted)
+  /// Largest fraction of the fluid that may sit off the free surface without a 2nd-order stencil
+  /// (those rows get p = 0) in one step; more stops the run: the operators no longer hold there.
+  double stencil_fallback_limit = 0.01;
   ShiftingSpec shifting;
   CollisionSpec collision;
   enum class Penetration { stop, reflect } on_penetration = Penetration::stop;
@@ -177,6 +183,14 @@ struct ProbeSpec {
   double origin = 0.0; ///< front: reported as position - origin
 };
 
+/// Dynamic slab rebalancing: every `interval` steps the weighted particle count of each slab is
+/// compared with the mean, and the cuts are recomputed when the largest exceeds it by `threshold`.
+/// Counts, not timings, decide, so a run and its restart make the same decisions.
+struct BalanceSpec {
+  int interval = 50;       ///< steps between checks; 0: the slabs stay as first cut
+  double threshold = 1.05; ///< re-cut when max / mean of the slab weights exceeds this
+};
+
 struct OutputSpec {
   std::string dir = "out";
   double snapshot_interval = 0.0;   ///< 0: only the first and last states
@@ -206,6 +220,7 @@ struct CaseSpec {
   ResolutionSpec resolution;
   TimeSpec time;
   NumericsSpec numerics;
+  BalanceSpec balance;
   std::vector<ProbeSpec> probes;
   OutputSpec output;
   /// The `petsc:` block flattened to "-key value" pairs (nesting joined by '_').

@@ -2,6 +2,7 @@
 /// \brief Basic scalar, index and id types shared by every module.
 #pragma once
 #include <petscsys.h>
+#include <cmath>
 #include <cstdint>
 #include <petscversion.h>
 
@@ -18,4 +19,8 @@ using GlobalId = std::int64_t; ///< persistent particle id, assigned once, never
 /// Particle kinds. Wall particles carry pressure unknowns; dummies get theirs from a wall particle.
 enum class Kind : std::int8_t { fluid = 0, wall = 1, dummy = 2 };
 inline constexpr const char *kind_names[] = {"fluid", "wall", "dummy"};
+
+/// Distance between particles. std::hypot guards against overflow and underflow that
+/// flume-scale offsets never reach, and costs several times more in the neighbour loops.
+inline Real dist(Real dx, Real dy) noexcept { return std::sqrt(dx * dx + dy * dy); }
 } // namespace cpm

@@ -9,6 +9,10 @@
 
 namespace cpm::decomp {
 
+/// Relative work of a particle for the slab cut: a fluid row carries the stencil, the PPE row and
+/// the regularisation; a wall particle a stencil and a row; a dummy only its neighbour entries.
+inline Real cost_weight(Kind k) { return k == Kind::fluid ? 1.0 : k == Kind::wall ? 0.6 : 0.2; }
+
 class SlabPartition {
 public:
   /// \brief Equal-weight cuts from all particles' x and weights (the same arrays on every rank).
@@ -22,6 +26,8 @@ public:
   Real hi(int r) const { return m_cuts[r + 1]; }
   int n_ranks() const { return (int)m_cuts.size() - 1; }
   const std::vector<Real> &cuts() const { return m_cuts; }
+  /// \brief Whether every inner slab is at least halo_width wide (within [x_min, x_max]).
+  bool fits(Real halo_width, Real x_min, Real x_max) const;
   /// \brief Fail collectively if an inner slab is narrower than the halo width. Collective on comm.
   PetscErrorCode check_width(MPI_Comm comm, Real halo_width, Real x_min, Real x_max) const;
 

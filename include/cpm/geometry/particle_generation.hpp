@@ -42,7 +42,14 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec);
 /// Number-density reference n0: the weight sum of a fully interior particle of the square lattice.
 Real lattice_number_density(Real l0, Real radius);
 /// Wendland C2 kernel W(r) with support 2h (2D normalisation), and its lattice sum (i, j) != 0.
-Real wendland(Real r, Real h) noexcept;
+inline Real wendland(Real r, Real h) noexcept
+{
+  // inline: it runs in the number-density loops over every neighbour
+  const Real q = r / h;
+  if (q >= 2.0) return 0.0;
+  const Real t = 1.0 - 0.5 * q;
+  return 7.0 / (4.0 * M_PI * h * h) * t * t * t * t * (2.0 * q + 1.0);
+}
 Real lattice_wendland_density(Real l0, Real h);
 /// True if (x, y) is inside the polygon (even-odd rule).
 bool inside_polygon(const std::vector<casefile::Point> &poly, Real x, Real y) noexcept;

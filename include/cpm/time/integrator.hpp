@@ -36,6 +36,9 @@ struct StepContext {
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
+  Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
+  Real work_imbalance = 1;      ///< max / mean per-rank time of the local loops, the step before that check
+  PetscInt rebalances = 0;      ///< slab re-cuts since the start
 };
 
 struct NumericsParams {
@@ -105,7 +108,9 @@ private:
   void pressure_source(Real dt);
   void corrector(Real dt);
   void collide();
-  PetscErrorCode shift();
+  PetscErrorCode shift(Real dt);
+  PetscErrorCode balance(StepContext &ctx);
+  PetscErrorCode check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad);
   PetscErrorCode check_motion(StepContext &ctx);
   PetscErrorCode check_finite(const StepContext &ctx, const char *what);
   void move_bodies(Real t_new, Real dt);
@@ -125,6 +130,7 @@ private:
   casefile::CaseSpec m_spec;
   NumericsParams m_prm{};
   decomp::SlabPartition m_slabs;
+  double m_work_time = 0; ///< this rank's time in the local loops (stencils, assembly) of the last step
   decomp::Halo m_halo;
   neighbors::NeighborList m_nl;
   wls::Stencils m_st;
@@ -139,6 +145,7 @@ private:
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;
   std::vector<Real> m_density;
+  std::vector<Real> m_weight; ///< slab cost weight per owned particle (balance checks)
   bool m_density_current = false, m_track_density = false;
   PetscInt m_nan_step = -1;
 };

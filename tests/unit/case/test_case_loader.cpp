@@ -419,9 +419,9 @@ TEST(CaseLoader, UnknownKeysAtSeveralDepths) {
   t = replace(t, "point: [0.5, 0.0]}", "point: [0.5, 0.0], size: 1}");
   t += "extra: 1\nnumerics: {shifting: {enable: false}}\n";
   const LoadResult r = load(t);
-  EXPECT_TRUE(has_error(r, "cases/x.yaml: extra: unknown key (allowed: case, fluid, geometry, flume, seawall, water, wave, resolution, time, numerics, probes, output, petsc)"));
+  EXPECT_TRUE(has_error(r, "cases/x.yaml: extra: unknown key (allowed: case, fluid, geometry, flume, seawall, water, wave, resolution, time, numerics, balance, probes, output, petsc)"));
   EXPECT_TRUE(has_error(r, "geometry.walls.0.colour: unknown key (allowed: name, points, fluid_side)"));
-  EXPECT_TRUE(has_error(r, "numerics.shifting.enable: unknown key (allowed: enabled, coefficient, max_fraction, surface_tangential)"));
+  EXPECT_TRUE(has_error(r, "numerics.shifting.enable: unknown key (allowed: enabled, scaling, coefficient, max_fraction, surface_tangential)"));
   EXPECT_TRUE(has_error(r, "probes.0.size: unknown key (allowed: name, type, point, face, x, fraction)"));
   EXPECT_EQ(r.errors.size(), 4u) << all(r);
 }

@@ -1,0 +1,72 @@
+"""Dynamic slab rebalancing (issue 6): as the dam-break surge carries the water downstream, the
+slabs are re-cut to keep the ranks' work even, the physics does not notice, and a restart makes
+the same re-cuts (so it stays bitwise)."""
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import ENV, EXE, run_case
+from cpmflume import load_run
+from test_restart import by_gid, final_snapshot, restart
+
+T_END = 2.0 / np.sqrt(2 * 9.81)  # T = 2: the surge has crossed most of the tank
+BASE = {"resolution.l0": 0.04, "time.end": T_END, "output.snapshot_interval": 0, "balance.interval": 20}
+
+
+def summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("balance")
+    # threshold 1e9: measured at every check, never re-cut
+    for name, ranks, th in (("fixed", 2, 1e9), ("balanced", 2, 1.03), ("balanced3", 3, 1.03)):
+        run_case("dam_break", base / name, ranks=ranks, sets=BASE | {"balance.threshold": th})
+    return base
+
+
+def test_rebalancing_keeps_the_slab_weights_even(runs):
+    fixed, bal, bal3 = (summary(runs / n)["balance"] for n in ("fixed", "balanced", "balanced3"))
+    assert fixed["rebalances"] == 0 and bal["rebalances"] > 0 and bal3["rebalances"] > 0
+    # without re-cuts the surge leaves one slab much heavier; with them every check starts near even
+    assert fixed["imbalance_max"] > 1.2, fixed
+    assert bal["imbalance_max"] < 1.1 < fixed["imbalance_max"], (bal, fixed)
+    assert bal["imbalance_mean"] < fixed["imbalance_mean"] - 0.05, (bal, fixed)
+    assert bal3["imbalance_max"] < 1.15, bal3
+    series = load_run(str(runs / "balanced")).series["imbalance"]
+    assert series.max() == pytest.approx(bal["imbalance_max"], abs=1e-4)
+
+
+def test_the_physics_does_not_depend_on_the_cut(runs):
+    # A re-cut changes only the order of the PPE's sums, as another rank count does; the surge
+    # amplifies that to a few ppm by T = 2 (measured: front 1.2e-6 / 4.1e-6 on 2 / 3 ranks, against
+    # 1.2e-6 from 2 -> 3 ranks without re-cuts; kinetic energy 2.4e-5, where splash particles
+    # dominate, and 2e-4 from 2 -> 3 ranks alone). The bounds are 1000x below the resolution error
+    # (3% from l0 = 0.04 to 0.03).
+    fixed = load_run(str(runs / "fixed")).series
+    for name in ("balanced", "balanced3"):
+        other = load_run(str(runs / name)).series
+        for col, tol in (("front.x", 1e-5), ("column.h", 1e-5)):
+            n = min(len(fixed[col]), len(other[col]))
+            scale = np.abs(fixed[col]).max()
+            assert np.abs(fixed[col][:n] - other[col][:n]).max() < tol * scale, (name, col)
+    for name in ("fixed", "balanced", "balanced3"):
+        s = summary(runs / name)
+        assert s["status"] == "completed" and s["particles"]["fluid_final"] == s["particles"]["fluid"] and s["removed_particles"] == 0
+
+
+def test_a_restart_repeats_the_same_recuts_bitwise(runs, tmp_path):
+    # the first segment checkpoints at step 100 (between two balance checks), the second continues
+    sets = BASE | {"balance.threshold": 1.03}
+    run_case("dam_break", tmp_path / "first", ranks=2, sets=sets, extra=["-cpm_max_steps", "110"])
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "second", ranks=2)
+    assert summary(tmp_path / "second")["balance"]["rebalances"] == summary(runs / "balanced")["balance"]["rebalances"]
+    a, b = by_gid(final_snapshot(runs / "balanced")), by_gid(final_snapshot(tmp_path / "second"))
+    for k in ("position", "velocity", "pressure"):
+        assert np.array_equal(a[k], b[k]), k
+    assert (runs / "balanced" / "timeseries.csv").read_text() == (tmp_path / "second" / "timeseries.csv").read_text()
