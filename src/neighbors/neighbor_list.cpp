@@ -65,7 +65,7 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
         for (std::size_t k = m_cell_start[c]; k < m_cell_start[c + 1]; ++k) {
           const std::size_t j = m_cell_items[k];
           const Real dx = x[j] - x[i], dy = y[j] - y[i];
-          if (j != i && dx * dx + dy * dy < r2) m_index.push_back(j);
+          if (j != i && dx * dx + dy * dy < r2) m_index.push_back((std::uint32_t)j);
         }
       }
     m_offset[i + 1] = m_index.size();

@@ -3,6 +3,7 @@
 #include <cpm/wls/wls_stencil.hpp>
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace cpm::wls {
@@ -25,11 +26,15 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
   order.assign(n, order_none);
   n_second = n_first = n_none = 0;
   const Real inv = 1.0 / prm.l0, rd = prm.radius;
-  // scaled offsets and weights of every entry, computed once and shared by the fits below
-  // (an inactive entry gets weight 0 and so drops out everywhere)
-  m_h.resize(nl.size()), m_k.resize(nl.size()), m_w.resize(nl.size());
+  // scaled offsets and weights of one particle's entries, computed once and shared by the fits
+  // below (an inactive entry gets weight 0 and so drops out everywhere); sized to the longest
+  // row, not to every entry, which would cost 24 bytes per neighbour of every particle
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < n; ++i) longest = std::max(longest, nl.end(i) - nl.begin(i));
+  if (m_h.size() < longest) m_h.resize(longest), m_k.resize(longest), m_w.resize(longest);
   for (std::size_t i = 0; i < n; ++i) {
     if (!want[i]) continue;
+    const std::size_t b = nl.begin(i); // the scratch arrays start at the row's first entry
     const bool first_only = want[i] == 2;
     Mat5 M = Mat5::Zero();
     Eigen::Matrix<Real, 2, 2> M1 = Eigen::Matrix<Real, 2, 2>::Zero();
@@ -37,10 +42,10 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       const std::size_t j = nl[k];
       const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
-      m_h[k] = h, m_k[k] = kk, m_w[k] = active[k] ? weight(prm.weight, dist(h, kk) * prm.l0, rd) : 0.0;
+      m_h[k - b] = h, m_k[k - b] = kk, m_w[k - b] = active[k] ? weight(prm.weight, dist(h, kk) * prm.l0, rd) : 0.0;
     }
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-      const Real h = m_h[k], kk = m_k[k], w = m_w[k];
+      const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
       if (w <= 0) continue;
       // the lower triangle only (15 of 25 products): M is symmetric, and LLT and its rcond read
       // only that; Eigen's selfAdjointView rankUpdate measured slower than this at 5x5
@@ -61,7 +66,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
         const Eigen::Matrix<Real, 5, 3> Cs = llt.solve(E);
         const Vec5 cx = Cs.col(0), cy = Cs.col(1), cl = Cs.col(2);
         for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-          const Real h = m_h[k], kk = m_k[k], w = m_w[k];
+          const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
           if (w <= 0) continue;
           const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
           const Real w2 = w * w;
@@ -77,7 +82,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     // First-order fallback: a gradient from the 2x2 fit, no Laplacian.
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       if (!active[k]) continue;
-      const Real h = m_h[k], kk = m_k[k], w = m_w[k];
+      const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
       M1(0, 0) += w * w * h * h, M1(0, 1) += w * w * h * kk, M1(1, 1) += w * w * kk * kk;
     }
     M1(1, 0) = M1(0, 1);
@@ -86,7 +91,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
       const Eigen::Matrix<Real, 2, 2> C1 = M1.inverse();
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
         if (!active[k]) continue;
-        const Real h = m_h[k], kk = m_k[k], w = m_w[k];
+        const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
         gx[k] = w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv;
         gy[k] = w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv;
       }

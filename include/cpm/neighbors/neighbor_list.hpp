@@ -8,6 +8,7 @@
 #pragma once
 #include <cpm/core/types.hpp>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace cpm::neighbors {
@@ -26,7 +27,8 @@ public:
 
 private:
   Real m_radius = 0;
-  std::vector<std::size_t> m_offset, m_index, m_cell_start, m_cell_items;
+  std::vector<std::size_t> m_offset, m_cell_start, m_cell_items;
+  std::vector<std::uint32_t> m_index; ///< 4 bytes per entry: ~30 entries per particle dominate the list's memory
 };
 
 } // namespace cpm::neighbors

@@ -60,7 +60,7 @@ public:
   }
 
 private:
-  std::vector<Real> m_h, m_k, m_w; ///< per-entry scratch of build()
+  std::vector<Real> m_h, m_k, m_w; ///< scratch of build(): one row (the longest) of offsets and weights
 };
 
 } // namespace cpm::wls
