@@ -542,6 +542,7 @@ PetscErrorCode Simulation::run()
   const double wall_start = MPI_Wtime();
   m_run_start = wall_start;
   m_t_segment_start = m_ctx.t;
+  m_step_segment_start = m_ctx.step;
   g_in_time_loop = 1;
   PetscCall(PetscLogStagePush(events::stage_timeloop));
   // a continuation's first state is the checkpoint's, already sampled and written by the run it continues
@@ -705,15 +706,28 @@ PetscErrorCode Simulation::write_summary(double wall_s)
                           {"predictor", events::predictor},   {"ppe_assembly", events::ppe_assemble}, {"ppe_pc_setup", pc_setup},
                           {"ppe_ksp_solve", ksp_solve},       {"corrector", events::corrector},     {"regularisation", events::regularise},
                           {"probes", events::probes},         {"output", events::write}};
-  std::ostringstream ph;
+  std::ostringstream ph, comm;
   double ppe_solve_time = 0;
   bool first = true;
+  // bytes and messages sent per time step, summed over the ranks (PETSc's log counts our own MPI
+  // calls too, through petsclog.h): the communication volume against rank count (performance.md)
+  const double seg_steps = std::max<double>(1.0, (double)(m_ctx.step - m_step_segment_start));
+  double comm_total[2] = {0, 0};
   for (const auto &p : phases) {
-    double t_sum = 0;
+    double t_sum = 0, sent[2] = {0, 0};
     for (PetscLogStage s : {events::stage_setup, events::stage_timeloop, events::stage_output}) {
       PetscEventPerfInfo info;
       PetscCall(PetscLogEventGetPerfInfo(s, p.ev, &info));
       t_sum += info.time;
+      // PETSc adds sends and receives alike: half is what went over the wire
+      if (s == events::stage_timeloop) sent[0] = 0.5 * info.messageLength, sent[1] = 0.5 * info.numMessages;
+    }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sent, 2, MPI_DOUBLE, MPI_SUM, m_comm));
+    // every point-to-point message is inside one of these four (the halo updates nest in the
+    // predictor, the free surface and the regularisation events, PCSetUp in KSPSolve)
+    if (p.ev == events::migrate || p.ev == events::halo_build || p.ev == events::halo_update || p.ev == ksp_solve) {
+      comm << (comm.tellp() > 0 ? ", " : "") << "\"" << p.name << "\": {\"bytes\": " << num(sent[0] / seg_steps) << ", \"messages\": " << num(sent[1] / seg_steps) << "}";
+      comm_total[0] += sent[0] / seg_steps, comm_total[1] += sent[1] / seg_steps;
     }
     double t_max = 0;
     PetscCallMPI(MPI_Allreduce(&t_sum, &t_max, 1, MPI_DOUBLE, MPI_MAX, m_comm));
@@ -721,6 +735,7 @@ PetscErrorCode Simulation::write_summary(double wall_s)
     ph << (first ? "" : ", ") << "\"" << p.name << "\": " << num(t_max);
     first = false;
   }
+  comm << (comm.tellp() > 0 ? ", " : "") << "\"total\": {\"bytes\": " << num(comm_total[0]) << ", \"messages\": " << num(comm_total[1]) << "}";
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   double rss = (double)ru.ru_maxrss * 1024.0, rss_sum = 0;
@@ -731,12 +746,12 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   long long pushes = m_ctx.wall_pushes;
   PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
   bool written = true;
-  if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), ppe_solve_time, rss_sum, n_now);
+  if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), comm.str(), ppe_solve_time, rss_sum, n_now);
   PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-bool Simulation::write_summary_file(double wall_s, const std::string &phases, double ppe_solve_time, double rss_sum, const long long n_now[3])
+bool Simulation::write_summary_file(double wall_s, const std::string &phases, const std::string &comm, double ppe_solve_time, double rss_sum, const long long n_now[3])
 {
   const long long steps = m_ctx.step;
   std::ostringstream js;
@@ -752,6 +767,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, do
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0) << "},\n";
   js << "  \"phases_s\": {" << phases << "},\n";
+  js << "  \"communication_per_step\": {" << comm << "},\n";
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";

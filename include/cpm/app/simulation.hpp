@@ -91,7 +91,7 @@ private:
   PetscErrorCode monitor(double wall_start);
   PetscErrorCode write_summary(double wall_s);
   /// Rank 0 only; false if the file could not be written.
-  bool write_summary_file(double wall_s, const std::string &phases, double ppe_solve_time, double rss_sum, const long long n_now[3]);
+  bool write_summary_file(double wall_s, const std::string &phases, const std::string &comm, double ppe_solve_time, double rss_sum, const long long n_now[3]);
 
   MPI_Comm m_comm = PETSC_COMM_WORLD;
   PetscMPIInt m_rank = 0, m_size = 1;
@@ -129,6 +129,7 @@ private:
   double m_wall_before = 0;          ///< wall time of the segments before this one
   double m_last_checkpoint_wall = 0, m_run_start = 0;
   Real m_t_segment_start = 0; ///< t at the start of this segment (0, or the checkpoint's)
+  PetscInt m_step_segment_start = 0; ///< step at the start of this segment
   PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
