@@ -1,5 +1,5 @@
 /// \file ppe_solver.cpp
-/// \brief PPE numbering, CSR assembly into MatMPIAIJ with exact preallocation, and the KSP solve.
+/// \brief PPE numbering, CSR assembly straight into MatMPIAIJ's storage (no copy), and the KSP solve.
 #include <cpm/core/events.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
 #include <algorithm>
@@ -66,9 +66,17 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
-  m_ia.assign(1, 0);
-  m_ja.clear(), m_a.clear();
+  // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps
+  // its reference until the next KSPSetOperators but never reads it again)
+  PetscInt old_local = -1;
+  if (m_A) {
+    PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
+    PetscCall(MatDestroy(&m_A));
+  }
+  m_di.assign(1, 0), m_oi.assign(1, 0);
+  m_dj.clear(), m_da.clear(), m_oj.clear(), m_oa.clear();
   m_rhs.assign(m_n_local, 0.0);
+  const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   PetscInt r = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0) continue;
@@ -115,22 +123,27 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     m_rowbuf.emplace_back(ps.row[i], diag);
     std::sort(m_rowbuf.begin(), m_rowbuf.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
     for (std::size_t q = 0; q < m_rowbuf.size(); ++q) {
-      if (q > 0 && m_rowbuf[q].first == m_ja.back()) m_a.back() += m_rowbuf[q].second;
-      else m_ja.push_back(m_rowbuf[q].first), m_a.push_back(m_rowbuf[q].second);
+      const PetscInt c = m_rowbuf[q].first;
+      const bool local = c >= col_lo && c < col_hi;
+      std::vector<PetscInt> &J = local ? m_dj : m_oj;
+      std::vector<PetscScalar> &A = local ? m_da : m_oa;
+      const std::size_t row_start = local ? (std::size_t)m_di.back() : (std::size_t)m_oi.back();
+      const PetscInt key = local ? c - col_lo : c;
+      if (J.size() > row_start && J.back() == key) A.back() += m_rowbuf[q].second; // a column met twice (a dummy's wall)
+      else J.push_back(key), A.push_back(m_rowbuf[q].second);
     }
-    m_ia.push_back((PetscInt)m_ja.size());
+    m_di.push_back((PetscInt)m_dj.size()), m_oi.push_back((PetscInt)m_oj.size());
     m_rhs[r++] = rhs;
   }
-  if (m_A) {
-    PetscInt old_local;
-    PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
+  if (old_local >= 0) {
     PetscInt changed = old_local != m_n_local, any = 0;
     PetscCallMPI(MPI_Allreduce(&changed, &any, 1, MPIU_INT, MPI_MAX, m_comm));
     // the number of unknowns changes as the free surface moves; the KSP must forget old sizes
     if (any) PetscCall(KSPReset(m_ksp));
-    PetscCall(MatDestroy(&m_A));
+    m_resized = any != 0;
   }
-  PetscCall(MatCreateMPIAIJWithArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_ia.data(), m_ja.data(), m_a.data(), &m_A));
+  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),
+                                           m_oi.data(), m_oj.data(), m_oa.data(), &m_A));
   PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
   if (m_b) PetscCall(VecDestroy(&m_b));
   if (m_x) PetscCall(VecDestroy(&m_x));
@@ -158,6 +171,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   PetscCall(KSPGetIterationNumber(m_ksp, &stats->iterations));
   PetscCall(KSPGetResidualNorm(m_ksp, &stats->residual));
   PetscCall(MatGetSize(m_A, &stats->rows_global, nullptr));
+  stats->resized = m_resized;
   const PetscScalar *xr;
   PetscCall(VecGetArrayRead(m_x, &xr));
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = ps.row[i] >= 0 ? xr[ps.row[i] - m_row_begin] : 0.0;

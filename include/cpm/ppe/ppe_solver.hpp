@@ -25,6 +25,7 @@ struct SolveStats {
   PetscReal residual = 0;
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   PetscInt rows_global = 0;
+  bool resized = false; ///< the unknowns changed in number on some rank since the last step (KSP reset)
 };
 
 /// How wet wall particles enter the PPE: with the CPM Laplacian row (extrapolate = false), or with
@@ -63,8 +64,12 @@ private:
   Mat m_A = nullptr;
   Vec m_b = nullptr, m_x = nullptr;
   PetscInt m_n_local = 0, m_row_begin = 0;
-  std::vector<PetscInt> m_ia, m_ja;
-  std::vector<PetscScalar> m_a, m_rhs;
+  bool m_resized = true;
+  // The matrix's own storage: the local ("diagonal") block with local columns and the
+  // off-process block with global ones, handed to PETSc without a copy, so they must outlive
+  // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).
+  std::vector<PetscInt> m_di, m_dj, m_oi, m_oj;
+  std::vector<PetscScalar> m_da, m_oa, m_rhs;
   std::vector<std::pair<PetscInt, PetscScalar>> m_rowbuf;
 };
 
