@@ -39,6 +39,14 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
     if (!set) PetscCall(PetscOptionsSetValue(nullptr, d[0], d[1]));
   }
   PetscCall(KSPSetFromOptions(m_ksp));
+  PetscOptionsBegin(comm, "ppe_", "PPE preconditioner reuse across time steps", "PpeSolver");
+  PetscCall(PetscOptionsInt("-pc_reuse_max", "steps one preconditioner set-up may serve (0: set up every step)", "PpeSolver::solve", m_reuse_max, &m_reuse_max,
+                            nullptr));
+  PetscCall(PetscOptionsReal("-pc_reuse_growth", "set up anew when the iterations exceed this factor times those of the set-up step", "PpeSolver::solve",
+                             m_reuse_growth, &m_reuse_growth, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
+  PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -166,9 +174,45 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     if (ps.row[i] >= 0) xa[ps.row[i] - m_row_begin] = ps.p[i];
   PetscCall(VecRestoreArray(m_x, &xa));
   PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
+  // the same decision on every rank: m_resized and the iteration counts are global
+  bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
+  PetscCall(KSPSetReusePreconditioner(m_ksp, reuse ? PETSC_TRUE : PETSC_FALSE));
+  PetscInt max_it;
+  PetscBool error_if;
+  PetscCall(KSPGetTolerances(m_ksp, nullptr, nullptr, nullptr, &max_it));
+  PetscCall(KSPGetErrorIfNotConverged(m_ksp, &error_if));
+  if (reuse) {
+    // an old hierarchy may serve the new matrix badly: cap its iterations at what a fresh set-up
+    // is expected to need times the growth factor, then fall back to a fresh one
+    PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, std::min(max_it, (PetscInt)std::ceil(m_reuse_growth * m_setup_its))));
+    PetscCall(KSPSetErrorIfNotConverged(m_ksp, PETSC_FALSE));
+  }
   PetscCall(KSPSolve(m_ksp, m_b, m_x));
   PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+  if (reuse) {
+    PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
+    PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
+  }
+  PetscInt wasted = 0; // iterations of a reused preconditioner that was given up
+  if (reuse && stats->reason < 0) {
+    PetscCall(KSPGetIterationNumber(m_ksp, &wasted));
+    // a stale preconditioner is no reason to fail: once more with a fresh one, from the same guess
+    PetscCall(PetscInfo(m_ksp, "PPE with a reused preconditioner: %s; set up anew and solve again\n", KSPConvergedReasons[stats->reason]));
+    PetscCall(VecGetArray(m_x, &xa));
+    for (std::size_t i = 0; i < ps.n_owned; ++i)
+      if (ps.row[i] >= 0) xa[ps.row[i] - m_row_begin] = ps.p[i];
+    PetscCall(VecRestoreArray(m_x, &xa));
+    reuse = false;
+    PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
+    PetscCall(KSPSetOperators(m_ksp, m_A, m_A)); // marks the operator changed, so PCSetUp runs
+    PetscCall(KSPSolve(m_ksp, m_b, m_x));
+    PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+  }
   PetscCall(KSPGetIterationNumber(m_ksp, &stats->iterations));
+  stats->iterations += wasted;
+  stats->reused = reuse;
+  if (!reuse) m_setup_its = std::max<PetscInt>(1, stats->iterations - wasted), m_reused = 0;
+  else ++m_reused;
   PetscCall(KSPGetResidualNorm(m_ksp, &stats->residual));
   PetscCall(MatGetSize(m_A, &stats->rows_global, nullptr));
   stats->resized = m_resized;

@@ -25,6 +25,7 @@ struct SolveStats {
   PetscReal residual = 0;
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   PetscInt rows_global = 0;
+  bool reused = false;  ///< the preconditioner of an earlier step was used
   bool resized = false; ///< the unknowns changed in number on some rank since the last step (KSP reset)
 };
 
@@ -65,6 +66,11 @@ private:
   Vec m_b = nullptr, m_x = nullptr;
   PetscInt m_n_local = 0, m_row_begin = 0;
   bool m_resized = true;
+  // Preconditioner reuse across steps (-ppe_pc_reuse_max N, -ppe_pc_reuse_growth F): the AMG
+  // hierarchy of an earlier step preconditions the new matrix while the unknowns keep their
+  // number, at most N steps, and until the iterations exceed F times those of the set-up step.
+  PetscInt m_reuse_max = 0, m_reused = 0, m_setup_its = 0;
+  PetscReal m_reuse_growth = 1.5;
   // The matrix's own storage: the local ("diagonal") block with local columns and the
   // off-process block with global ones, handed to PETSc without a copy, so they must outlive
   // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).

@@ -1,0 +1,30 @@
+"""Preconditioner reuse across steps (-ppe_pc_reuse_max, issue 6): an earlier step's AMG
+hierarchy serves while the unknowns keep their number; the answers stay those of the converged
+solve (same rtol), and a worn-out hierarchy is replaced within the step, never a failure."""
+import json
+
+import numpy as np
+
+from conftest import run_case
+from cpmflume import load_run
+
+SETS = {"resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 0.6, "output.snapshot_interval": 0}
+
+
+def test_reused_preconditioner_gives_the_same_flow(tmp_path):
+    run_case("t2", tmp_path / "fresh", ranks=2, sets=SETS)
+    # growth 1.2: a reused hierarchy gets at most 1.2x the iterations of a fresh one, so the
+    # fall-back path (a fresh set-up inside the same step) is exercised too
+    run_case("t2", tmp_path / "reused", ranks=2, sets=SETS, extra=["-ppe_pc_reuse_max", "10", "-ppe_pc_reuse_growth", "1.2"])
+    fresh, reused = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("fresh", "reused"))
+    assert fresh["ppe"]["reused_steps"] == 0 and reused["ppe"]["reused_steps"] > 50, reused["ppe"]
+    assert reused["status"] == "completed" and reused["steps"] == fresh["steps"]
+    a, b = (load_run(str(tmp_path / n)).series for n in ("fresh", "reused"))
+    # both solves stop at rtol 1e-8: the pressures, and what they move, agree far below it
+    for col in a:
+        if col.endswith((".p", ".pdyn")):
+            scale = max(np.abs(a[col]).max(), 1.0)
+            assert np.abs(a[col] - b[col]).max() < 1e-5 * scale, col
+    for col in ("paddle.x", "g1.eta", "volume.volume"):
+        if col in a:
+            assert np.abs(a[col] - b[col]).max() < 1e-6, col
