@@ -31,6 +31,9 @@ bool RunFile::load(const std::string &earlier, std::size_t n, std::string *why)
   std::vector<std::vector<double>> cols(nc);
   for (std::size_t c = 0; c < nc; ++c) {
     const std::string name = "timeseries/" + m_columns[c];
+    if (H5Lexists(f, name.c_str(), H5P_DEFAULT) <= 0)
+      return *why = earlier + " has no /" + name + ": the run was written by a cpm-petsc without that time-series column (see its summary.json " +
+                    "\"version\"); continue it with that version, or start the case anew", false;
     if (h5::rows_of(f, name.c_str()) < (long long)n || !h5::read_rows(f, name.c_str(), H5T_NATIVE_DOUBLE, 1, 0, (long long)n, &cols[c]))
       return *why = earlier + " lacks the first " + std::to_string(n) + " rows of /" + name, false;
   }
