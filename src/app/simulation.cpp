@@ -346,7 +346,7 @@ PetscErrorCode Simulation::restore_run_state()
     while (m_next_checkpoint <= m_ctx.t) m_next_checkpoint += m_spec.output.checkpoint_interval;
   }
   m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
-  m_ppe_rows_total = S.ints["ppe_rows_total"], m_ppe_resized = S.ints["ppe_resized"], m_ppe_reused = S.ints["ppe_reused"];
+  m_ppe_rows_total = S.ints["ppe_rows_total"], m_ppe_resized = S.ints["ppe_resized"], m_ppe_reused = S.ints["ppe_reused"], m_ppe_fallbacks = S.ints["ppe_reuse_fallbacks"];
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
   m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
@@ -442,7 +442,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.reals["next_sample"] = m_next_sample, S.reals["next_snapshot"] = m_next_snapshot, S.reals["next_checkpoint"] = m_next_checkpoint;
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
-  S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused;
+  S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
   S.ints["dry_contact"] = m_dry_contact, S.ints["rebalances"] = ctx.rebalances;
   S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;
@@ -581,7 +581,8 @@ PetscErrorCode Simulation::run()
     m_particle_steps += n_global, m_segment_particle_steps += n_global;
     m_ppe_its_total += m_ctx.ppe.iterations;
     m_ppe_its_max = std::max<long long>(m_ppe_its_max, m_ctx.ppe.iterations);
-    m_ppe_rows_total += m_ctx.ppe.rows_global, m_ppe_resized += m_ctx.ppe.resized, m_ppe_reused += m_ctx.ppe.reused;
+    m_ppe_rows_total += m_ctx.ppe.rows_global, m_ppe_resized += m_ctx.ppe.resized, m_ppe_reused += m_ctx.ppe.reused, m_ppe_fallbacks += m_ctx.ppe.reuse_fallback;
+    m_migrated += m_ctx.n_moved;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
     m_dry_contact += m_ctx.dry_contact;
     m_imbalance_sum += m_ctx.imbalance, m_imbalance_max = std::max<double>(m_imbalance_max, m_ctx.imbalance);
@@ -722,6 +723,9 @@ PetscErrorCode Simulation::write_summary(double wall_s)
       // PETSc adds sends and receives alike: half is what went over the wire
       if (s == events::stage_timeloop) sent[0] = 0.5 * info.messageLength, sent[1] = 0.5 * info.numMessages;
     }
+    // migration goes through MPI_Alltoallv, which PETSc's log counts only in part: count the
+    // records that moved instead (m_migrated is global, so rank 0 alone adds it)
+    if (p.ev == events::migrate) sent[0] = m_rank == 0 ? (double)m_migrated * sizeof(particles::ParticleRecord) : 0.0, sent[1] = 0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sent, 2, MPI_DOUBLE, MPI_SUM, m_comm));
     // every point-to-point message is inside one of these four (the halo updates nest in the
     // predictor, the free surface and the regularisation events, PCSetUp in KSPSolve)
@@ -766,7 +770,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0)
-     << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << "},\n";
+     << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks << "},\n";
   js << "  \"phases_s\": {" << phases << "},\n";
   js << "  \"communication_per_step\": {" << comm << "},\n";
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";

@@ -4,6 +4,7 @@
 #include <cpm/ppe/ppe_solver.hpp>
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace cpm::ppe {
 
@@ -47,6 +48,13 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
   PetscOptionsEnd();
   PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
   PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
+  // hypre keeps its own copy of the matrix; any other preconditioner would keep using the
+  // previous step's Mat, whose storage the next assembly overwrites (it is handed over uncopied)
+  PCType type;
+  PetscCall(PCGetType(pc, &type));
+  PetscCheck(m_reuse_max == 0 || (type && std::string(type) == PCHYPRE), comm, PETSC_ERR_ARG_INCOMP,
+             "-ppe_pc_reuse_max needs -ppe_pc_type hypre (got %s): other preconditioners would read the previous step's matrix after it is reassembled",
+             type ? type : "none");
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -74,8 +82,9 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
-  // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps
-  // its reference until the next KSPSetOperators but never reads it again)
+  // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps a
+  // reference until the next KSPSetOperators; nothing reads it before that, and a reused
+  // preconditioner is allowed only for hypre, which holds its own copy)
   PetscInt old_local = -1;
   if (m_A) {
     PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
@@ -177,6 +186,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   // the same decision on every rank: m_resized and the iteration counts are global
   bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
   PetscCall(KSPSetReusePreconditioner(m_ksp, reuse ? PETSC_TRUE : PETSC_FALSE));
+  stats->reuse_fallback = false;
   PetscInt max_it;
   PetscBool error_if;
   PetscCall(KSPGetTolerances(m_ksp, nullptr, nullptr, nullptr, &max_it));
@@ -196,6 +206,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   PetscInt wasted = 0; // iterations of a reused preconditioner that was given up
   if (reuse && stats->reason < 0) {
     PetscCall(KSPGetIterationNumber(m_ksp, &wasted));
+    stats->reuse_fallback = true;
     // a stale preconditioner is no reason to fail: once more with a fresh one, from the same guess
     PetscCall(PetscInfo(m_ksp, "PPE with a reused preconditioner: %s; set up anew and solve again\n", KSPConvergedReasons[stats->reason]));
     PetscCall(VecGetArray(m_x, &xa));

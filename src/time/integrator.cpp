@@ -194,6 +194,7 @@ PetscErrorCode Integrator::balance(StepContext &ctx)
   PetscCall(cut.rebalance(m_comm, std::vector<Real>(ps.x.begin(), ps.x.begin() + ps.n_owned), m_weight, 0.25 * m_prm.l0));
   // a flume too short for balanced slabs of halo width keeps its cut (the setup check passed on it)
   if (!cut.fits(m_prm.halo_width, m_dom_lo[0], m_dom_hi[0])) PetscFunctionReturn(PETSC_SUCCESS);
+  if (cut.cuts() == m_slabs.cuts()) PetscFunctionReturn(PETSC_SUCCESS);
   m_slabs = cut;
   ++ctx.rebalances;
   PetscCall(PetscInfo(nullptr, "step %" PetscInt_FMT ": slab weights max/mean %.3f > %.3f, slabs re-cut\n", ctx.step, (double)ctx.imbalance, (double)b.threshold));

@@ -11,8 +11,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 EXE = Path(os.environ.get("CPM_PETSC", ROOT / "build" / "cpm_petsc"))
-# CPM_EXTRA_ARGS: arguments added to every run, to check a numerics variant against the whole suite
-# (e.g. CPM_EXTRA_ARGS="-set numerics.shifting.scaling=velocity")
+# CPM_EXTRA_ARGS: arguments added after every run's own, to check a numerics variant against the
+# whole suite (e.g. CPM_EXTRA_ARGS="-set numerics.shifting.scaling=velocity"); they override a
+# test's own -set of the same key, so tests that compare two settings of that key compare nothing
 EXTRA_ARGS = os.environ.get("CPM_EXTRA_ARGS", "").split()
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1")
 

@@ -61,7 +61,8 @@ def test_the_physics_does_not_depend_on_the_cut(runs):
 
 
 def test_a_restart_repeats_the_same_recuts_bitwise(runs, tmp_path):
-    # the first segment checkpoints at step 100 (between two balance checks), the second continues
+    # the first segment stops at step 110 (between two balance checks) with its final
+    # checkpoint; the second continues from it
     sets = BASE | {"balance.threshold": 1.03}
     run_case("dam_break", tmp_path / "first", ranks=2, sets=sets, extra=["-cpm_max_steps", "110"])
     restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "second", ranks=2)

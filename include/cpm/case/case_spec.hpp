@@ -120,7 +120,7 @@ struct ShiftingSpec {
   /// How far a particle is shifted: per step (dr = -A h^2 grad C, Lind et al. 2012), or scaled by
   /// its own speed (dr = -A h |v| dt grad C, Skillen et al. 2013), which vanishes in still water.
   enum class Scaling { step, velocity } scaling = Scaling::step;
-  double coefficient = 0.05;   ///< A (dimensionless; 0.05 suits step scaling, 1-6 velocity scaling)
+  double coefficient = 0.05;   ///< A (dimensionless; 0.05 suits step scaling, 1-4 velocity scaling, measured in docs/stability.md)
   double max_fraction = 0.05;  ///< |dr| clamp, fraction of l0, per step
   bool surface_tangential = true;
 };

@@ -11,7 +11,9 @@ namespace cpm::decomp {
 
 /// Relative work of a particle for the slab cut: a fluid row carries the stencil, the PPE row and
 /// the regularisation; a wall particle a stencil and a row; a dummy only its neighbour entries.
-inline Real cost_weight(Kind k) { return k == Kind::fluid ? 1.0 : k == Kind::wall ? 0.6 : 0.2; }
+/// Integers (1 : 0.6 : 0.2 scaled by 5) on purpose: their sums are exact in any order, so every
+/// rank's MPI_Allreduce of them, and the cuts and re-cut decisions made from it, agree bitwise.
+inline Real cost_weight(Kind k) { return k == Kind::fluid ? 5.0 : k == Kind::wall ? 3.0 : 1.0; }
 
 class SlabPartition {
 public:

@@ -26,6 +26,7 @@ struct SolveStats {
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   PetscInt rows_global = 0;
   bool reused = false;  ///< the preconditioner of an earlier step was used
+  bool reuse_fallback = false; ///< a reused preconditioner ran out of iterations and was set up anew
   bool resized = false; ///< the unknowns changed in number on some rank since the last step (KSP reset)
 };
 

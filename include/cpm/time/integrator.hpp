@@ -37,7 +37,7 @@ struct StepContext {
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
   Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
-  Real work_imbalance = 1;      ///< max / mean per-rank time of the local loops, the step before that check
+  Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
 };
 
@@ -130,7 +130,7 @@ private:
   casefile::CaseSpec m_spec;
   NumericsParams m_prm{};
   decomp::SlabPartition m_slabs;
-  double m_work_time = 0; ///< this rank's time in the local loops (stencils, assembly) of the last step
+  double m_work_time = 0; ///< this rank's time in the stencil build (local work, no messages) of the last step
   decomp::Halo m_halo;
   neighbors::NeighborList m_nl;
   wls::Stencils m_st;
