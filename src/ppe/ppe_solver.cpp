@@ -39,6 +39,20 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
     PetscCall(PetscOptionsHasName(nullptr, nullptr, d[0], &set));
     if (!set) PetscCall(PetscOptionsSetValue(nullptr, d[0], d[1]));
   }
+  // One forward hybrid Gauss-Seidel sweep down and one backward up, instead of a symmetric sweep
+  // each way: half the smoother work per V-cycle for the same iterations, -29% KSPSolve time on
+  // T2 at l0 = 0.005 (docs/performance.md). GMRES does not need a symmetric preconditioner.
+  // Left alone if the user chose any relaxation ("_all" would be overridden by down/up).
+  PetscBool relax_set = PETSC_FALSE;
+  for (const char *r : {"-ppe_pc_hypre_boomeramg_relax_type_all", "-ppe_pc_hypre_boomeramg_relax_type_down", "-ppe_pc_hypre_boomeramg_relax_type_up"}) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, r, &set));
+    relax_set = (PetscBool)(relax_set || set);
+  }
+  if (!relax_set) {
+    PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_down", "SOR/Jacobi"));
+    PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_up", "backward-SOR/Jacobi"));
+  }
   PetscCall(KSPSetFromOptions(m_ksp));
   PetscOptionsBegin(comm, "ppe_", "PPE preconditioner reuse across time steps", "PpeSolver");
   PetscCall(PetscOptionsInt("-pc_reuse_max", "steps one preconditioner set-up may serve (0: set up every step)", "PpeSolver::solve", m_reuse_max, &m_reuse_max,
