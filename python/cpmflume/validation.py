@@ -120,6 +120,17 @@ def period_from_energy(run: Run, column: str = "energy.ke") -> Dict[str, float]:
     emax = float(np.max(e))
     mins = [m for m in mins if m[1] < 0.2 * emax]
     maxs = [m for m in maxs if m[1] > 0.5 * emax]
+    # particle-scale wiggles can split one minimum into two a few samples apart: keep the deeper
+    # of any pair closer than a quarter of the typical spacing
+    if len(mins) >= 3:
+        typical = float(np.median(np.diff([m[0] for m in mins])))
+        merged = [mins[0]]
+        for m in mins[1:]:
+            if m[0] - merged[-1][0] < 0.25 * typical:
+                merged[-1] = min(merged[-1], m, key=lambda q: q[1])
+            else:
+                merged.append(m)
+        mins = merged
     if len(mins) < 2:
         return {"period": float("nan"), "minima": float(len(mins))}
     tm = np.array([m[0] for m in mins])

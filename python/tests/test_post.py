@@ -481,3 +481,19 @@ def test_cli_seawall_table_and_plots(tmp_path, capsys):
     assert "seaward.FH_max" in text and "p7.pdyn_max" in text
     for name in ("gauges", "pressures", "forces", "overtopping"):
         assert is_png(str(out / f"{name}.png")), name
+
+
+def test_sloshing_period_survives_a_split_minimum(tmp_path):
+    # KE of a standing wave of period 1.18 s peaks twice per period; a particle-scale wiggle at the
+    # third minimum splits it into two local minima 8 ms apart (seen in a 2-rank sloshing run)
+    period, dt = 1.18, 0.004
+    t = np.arange(0, 3.6, dt)
+    ke = 2.5 * np.sin(2 * np.pi * t / period) ** 2 + 0.05
+    k3 = int(round(1.5 * period / dt))
+    ke[k3 + 1] -= 0.004  # local minimum, then a bump, then another just below the original
+    ke[k3 + 2] += 0.006
+    ke[k3 + 3] -= 0.001
+    run = load_run(make_run(tmp_path, "slosh", {"t": t, "energy.ke": ke}))
+    got = validation.period_from_energy(run)
+    assert got["minima"] == 6
+    assert abs(got["period"] - period) / period < 0.005, got
