@@ -19,17 +19,8 @@ PpeSolver::~PpeSolver()
 
 PetscErrorCode PpeSolver::setup(MPI_Comm comm)
 {
-  PC pc;
   PetscFunctionBeginUser;
   m_comm = comm;
-  PetscCall(KSPCreate(comm, &m_ksp));
-  PetscCall(KSPSetOptionsPrefix(m_ksp, "ppe_"));
-  PetscCall(KSPSetType(m_ksp, KSPGMRES));
-  PetscCall(KSPSetTolerances(m_ksp, 1e-8, 1e-50, PETSC_DEFAULT, 500));
-  PetscCall(KSPSetInitialGuessNonzero(m_ksp, PETSC_TRUE));
-  PetscCall(KSPGetPC(m_ksp, &pc));
-  PetscCall(PCSetType(pc, PCHYPRE));
-  PetscCall(PCHYPRESetType(pc, "boomeramg"));
   // BoomerAMG defaults measured on the PPE (docs/performance.md): aggressive coarsening on the
   // first level and a strong threshold of 0.5 cut PCSetUp 2.7x on a 1,600-row tank at the same
   // iteration count. Set only where the user has not, so the options database still wins.
@@ -53,7 +44,6 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
     PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_down", "SOR/Jacobi"));
     PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_up", "backward-SOR/Jacobi"));
   }
-  PetscCall(KSPSetFromOptions(m_ksp));
   PetscOptionsBegin(comm, "ppe_", "PPE preconditioner reuse across time steps", "PpeSolver");
   PetscCall(PetscOptionsInt("-pc_reuse_max", "steps one preconditioner set-up may serve (0: set up every step)", "PpeSolver::solve", m_reuse_max, &m_reuse_max,
                             nullptr));
@@ -62,11 +52,28 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
   PetscOptionsEnd();
   PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
   PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
+  PetscCall(create_ksp());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::create_ksp()
+{
+  PC pc;
+  PetscFunctionBeginUser;
+  PetscCall(KSPCreate(m_comm, &m_ksp));
+  PetscCall(KSPSetOptionsPrefix(m_ksp, "ppe_"));
+  PetscCall(KSPSetType(m_ksp, KSPGMRES));
+  PetscCall(KSPSetTolerances(m_ksp, 1e-8, 1e-50, PETSC_DEFAULT, 500));
+  PetscCall(KSPSetInitialGuessNonzero(m_ksp, PETSC_TRUE));
+  PetscCall(KSPGetPC(m_ksp, &pc));
+  PetscCall(PCSetType(pc, PCHYPRE));
+  PetscCall(PCHYPRESetType(pc, "boomeramg"));
+  PetscCall(KSPSetFromOptions(m_ksp));
   // hypre keeps its own copy of the matrix; any other preconditioner would keep using the
   // previous step's Mat, whose storage the next assembly overwrites (it is handed over uncopied)
   PCType type;
   PetscCall(PCGetType(pc, &type));
-  PetscCheck(m_reuse_max == 0 || (type && std::string(type) == PCHYPRE), comm, PETSC_ERR_ARG_INCOMP,
+  PetscCheck(m_reuse_max == 0 || (type && std::string(type) == PCHYPRE), m_comm, PETSC_ERR_ARG_INCOMP,
              "-ppe_pc_reuse_max needs -ppe_pc_type hypre (got %s): other preconditioners would read the previous step's matrix after it is reassembled",
              type ? type : "none");
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -169,8 +176,12 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   if (old_local >= 0) {
     PetscInt changed = old_local != m_n_local, any = 0;
     PetscCallMPI(MPI_Allreduce(&changed, &any, 1, MPIU_INT, MPI_MAX, m_comm));
-    // the number of unknowns changes as the free surface moves; the KSP must forget old sizes
-    if (any) PetscCall(KSPReset(m_ksp));
+    // the number of unknowns changes as the free surface moves: a new KSP, as KSPReset does not
+    // clear every preconditioner's inner solvers (GAMG's levels kept their old sizes and failed)
+    if (any) {
+      PetscCall(KSPDestroy(&m_ksp));
+      PetscCall(create_ksp());
+    }
     m_resized = any != 0;
   }
   PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),

@@ -36,3 +36,12 @@ def test_reuse_is_refused_for_preconditioners_that_keep_the_old_matrix(tmp_path)
     proc = run_case("t2", tmp_path / "gamg", ranks=1, sets=SETS, extra=["-ppe_pc_reuse_max", "5", "-ppe_pc_type", "gamg"], check=False)
     assert proc.returncode != 0
     assert "-ppe_pc_reuse_max needs -ppe_pc_type hypre (got gamg)" in proc.stdout + proc.stderr
+
+
+def test_other_preconditioners_run_through_changes_of_size(tmp_path):
+    # the free surface changes the number of unknowns; GAMG's inner solvers used to keep the
+    # old sizes across that ("Cannot change local size of Amat after use") until the KSP was rebuilt
+    run_case("t2", tmp_path / "gamg", ranks=2, sets=SETS, extra=["-ppe_pc_type", "gamg"])
+    s = json.loads((tmp_path / "gamg" / "summary.json").read_text())
+    assert s["status"] == "completed" and s["ppe"]["resized_steps"] >= 3, s["ppe"]
+    assert s["provenance"]["ppe_pc_type"] == "gamg"

@@ -61,6 +61,7 @@ public:
   PetscInt n_local() const { return m_n_local; }
 
 private:
+  PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;
