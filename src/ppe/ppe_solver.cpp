@@ -198,15 +198,22 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
+PetscErrorCode PpeSolver::load_guess(const particles::ParticleStore &ps)
 {
   PetscScalar *xa;
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(events::ppe_solve, 0, 0, 0, 0));
   PetscCall(VecGetArray(m_x, &xa));
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.row[i] >= 0) xa[ps.row[i] - m_row_begin] = ps.p[i];
   PetscCall(VecRestoreArray(m_x, &xa));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::ppe_solve, 0, 0, 0, 0));
+  PetscCall(load_guess(ps));
   PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
   // the same decision on every rank: m_resized and the iteration counts are global
   bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
@@ -234,10 +241,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     stats->reuse_fallback = true;
     // a stale preconditioner is no reason to fail: once more with a fresh one, from the same guess
     PetscCall(PetscInfo(m_ksp, "PPE with a reused preconditioner: %s; set up anew and solve again\n", KSPConvergedReasons[stats->reason]));
-    PetscCall(VecGetArray(m_x, &xa));
-    for (std::size_t i = 0; i < ps.n_owned; ++i)
-      if (ps.row[i] >= 0) xa[ps.row[i] - m_row_begin] = ps.p[i];
-    PetscCall(VecRestoreArray(m_x, &xa));
+    PetscCall(load_guess(ps));
     reuse = false;
     PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
     PetscCall(KSPSetOperators(m_ksp, m_A, m_A)); // marks the operator changed, so PCSetUp runs

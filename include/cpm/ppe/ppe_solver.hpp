@@ -62,6 +62,7 @@ public:
 
 private:
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
+  PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;
