@@ -2,9 +2,10 @@
 # group 2: h0 = 0.256 m, T7 T3 T8 T9) x 5 seaward sections (S1 = 0.25, S2 = 0.5, S3 = 1, S4 = 2,
 # S5 = vertical; the toe slides on the 1:20 beach), 40 runs named t4_S1 ... t9_S5. S1 is the cases'
 # own 0.2533 (= 0.076 / 0.300, the toe exactly at P2), which the paper rounds to 0.25.
-# The paper ran l0 = 0.005; the sweep's default is the coarse l0 = 0.02 that fits this 2-core machine
-# (about 4 min per run on 2 ranks). Change it for every run with:
-#   python3 -m cpmflume sweep run cases/sweeps/paper_section4.yaml --parallel 2 (after editing set:)
+# The paper ran l0 = 0.005; the sweep's default is the coarse l0 = 0.02 (7,361 particles for T2,
+# about 8,400 steps): measured 14 min per run on 1 rank with two runs side by side on this 2-core
+# machine, so the 40 runs take about 4.7 h. Change it for every run by editing set:, then
+#   python3 -m cpmflume sweep run cases/sweeps/paper_section4.yaml --parallel 2
 sweep:
   name: paper_section4
   case: ../t2.yaml

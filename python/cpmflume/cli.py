@@ -456,8 +456,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                                                   for r in sweep.runs]))
         return 0
     if args.action == "run":
-        res = sw.run_local(sweep, ranks=args.ranks, parallel=args.parallel, exe=exe, only=_columns(args.only) if args.only else None)
-        return 0 if all(v == "done" for v in res.values()) else 1
+        try:
+            res = sw.run_local(sweep, ranks=args.ranks, parallel=args.parallel, exe=exe, only=_columns(args.only) if args.only else None)
+        except sw.SweepError as e:
+            raise CLIError(str(e))
+        return 0 if all(v in sw.FINISHED for v in res.values()) else 1
     if args.action == "task":
         if not 0 <= args.index < len(sweep.runs):
             raise CLIError("--index %d: the sweep has runs 0 .. %d" % (args.index, len(sweep.runs) - 1))
@@ -475,6 +478,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             except sw.SweepError as e:
                 raise CLIError(str(e))
             print("submitted job %s (array %s)" % (job, ",".join(map(str, todo))))
+        return 0
+    if args.action == "archive":
+        if not args.to:
+            raise CLIError("sweep archive needs --to DIR")
+        names = sw.archive(sweep, Path(args.to))
+        print("archived %d finished run(s) of %d into %s%s" % (len(names), len(sweep.runs), args.to, (": " + ", ".join(names)) if names else ""))
         return 0
     if args.action == "accuracy":
         if not args.reference or not args.columns:
@@ -499,6 +508,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.plots:
         for f in sw.plot_study(rows, out, case_key=args.case_key, section_key=args.section_key):
             print("wrote %s" % f)
+        print("wrote %s" % sw.write_study_tables(rows, out, case_key=args.case_key, section_key=args.section_key))
     return 0
 
 
@@ -613,13 +623,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("runs", nargs="+", metavar="RUN")
     s.set_defaults(func=cmd_stability)
 
-    s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table | accuracy (cpmflume/sweep.py)")
-    s.add_argument("action", choices=["list", "run", "slurm", "task", "table", "accuracy"])
+    s = sub.add_parser("sweep", help="parameter sweeps: list | run | slurm | task | table | accuracy | archive (cpmflume/sweep.py)")
+    s.add_argument("action", choices=["list", "run", "slurm", "task", "table", "accuracy", "archive"])
     s.add_argument("sweep", metavar="SWEEP.yaml")
     s.add_argument("--out", help="sweep directory (default: the file's sweep.out, else out/sweeps/<name>)")
     s.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (default 1)")
     s.add_argument("--parallel", type=int, default=1, help="run: runs at a time (default 1)")
-    s.add_argument("--only", help="run: comma-separated run names")
+    s.add_argument("--only", help="run: comma-separated run names, run in this order")
     s.add_argument("--exe", help="cpm_petsc executable (default build/cpm_petsc)")
     s.add_argument("--index", type=int, default=-1, help="task: the run's index (SLURM_ARRAY_TASK_ID)")
     s.add_argument("--srun", action="store_true", help="task: launch with srun instead of mpirun")
@@ -628,6 +638,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--max-parallel", type=int, help="slurm: at most this many tasks at once")
     s.add_argument("--sbatch", action="append", help="slurm: an extra #SBATCH line, repeatable (e.g. --sbatch=--mem=4G)")
     s.add_argument("--submit", action="store_true", help="slurm: submit with sbatch (else only write the script)")
+    s.add_argument("--to", help="archive: the directory that receives the finished runs' summaries, cases and gzipped time series")
     s.add_argument("--table-dir", help="table: where to write table.csv/.md and plots (default: the sweep directory)")
     s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
     s.add_argument("--case-key", default="case", help="table --plots: the key whose values are the waves (default: case)")

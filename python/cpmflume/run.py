@@ -100,8 +100,15 @@ def read_run_h5(path: str) -> Dict[str, np.ndarray]:
 
 
 def read_series(path: str) -> Dict[str, np.ndarray]:
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
+    """timeseries.csv, or the timeseries.csv.gz of an archived run (`sweep archive`)."""
+    if not os.path.exists(path) and os.path.exists(path + ".gz"):
+        import gzip
+
+        with gzip.open(path + ".gz", "rt", newline="") as f:
+            rows = list(csv.reader(f))
+    else:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
     header, data = rows[0], np.array(rows[1:], dtype=float) if len(rows) > 1 else np.zeros((0, len(rows[0])))
     return {name: data[:, k] for k, name in enumerate(header)}
 

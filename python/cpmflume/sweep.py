@@ -29,6 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import re
 import shlex
 import signal
@@ -43,7 +44,10 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_EXE = REPO / "build" / "cpm_petsc"
+# Binding off: each mpirun binds its ranks from core 0 up, so two 1-rank runs side by side would
+# share core 0 and leave core 1 idle (measured: each at 50% of a core).
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMPI_MCA_rmaps_base_oversubscribe": "1",
+           "OMPI_MCA_hwloc_base_binding_policy": "none",
            "OMP_NUM_THREADS": "1"}
 
 
@@ -223,9 +227,40 @@ def run_state(sweep: Sweep, r: RunSpec) -> str:
     status = summary.get("status")
     if status == "completed" and _readable_h5(d / "run.h5"):
         return "done"
+    if status == "completed" and json.loads(marker.read_text()).get("archived") and (d / "timeseries.csv.gz").exists():
+        return "archived"
     if (d / "checkpoint.h5").exists() and status in (None, "interrupted") and _readable_h5(d / "checkpoint.h5"):
         return "resumable"
     return "failed" if status == "failed" else "todo"
+
+
+# An archived run keeps its outcomes (summary, case, time series) but not its HDF5 output: the
+# runner skips it and the tables and the accuracy study read it like a finished run.
+FINISHED = ("done", "archived")
+ARCHIVED_FILES = ("summary.json", "resolved_case.yaml")
+
+
+def archive(sweep: Sweep, to: Path) -> List[str]:
+    """Copy the small outcomes of every finished run into `to` (a sweep directory of its own, e.g.
+    in the repository), so that a sweep can be carried on elsewhere and aggregated as a whole.
+    Returns the names archived."""
+    import gzip
+
+    names = []
+    for r in sweep.runs:
+        if run_state(sweep, r) != "done":
+            continue
+        src, dst = sweep.run_dir(r), Path(to) / "runs" / r.name
+        dst.mkdir(parents=True, exist_ok=True)
+        for f in ARCHIVED_FILES:
+            shutil.copyfile(src / f, dst / f)
+        with open(src / "timeseries.csv", "rb") as fin, gzip.GzipFile(dst / "timeseries.csv.gz", "wb", mtime=0) as fout:
+            shutil.copyfileobj(fin, fout)
+        marker = json.loads((src / "sweep_run.json").read_text())
+        marker["archived"] = True
+        (dst / "sweep_run.json").write_text(json.dumps(marker, indent=1))
+        names.append(r.name)
+    return names
 
 
 def _readable_h5(path: Path) -> bool:
@@ -252,7 +287,7 @@ def execute(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launc
     """Run one run to its end (log in <run dir>.log); returns (exit code, wall seconds)."""
     d = sweep.run_dir(r)
     state = run_state(sweep, r)
-    if state == "done":
+    if state in FINISHED:
         return 0, 0.0
     cmd = command(sweep, r, ranks, exe, launcher)
     if state != "resumable" and d.exists():
@@ -312,16 +347,25 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
               report: Callable[[str], None] = print, only: Optional[Sequence[str]] = None) -> Dict[str, str]:
     """Run every run not yet done, `parallel` at a time with `ranks` ranks each. A failed run is
     reported and the others go on. Returns {name: final state}."""
-    runs = [r for r in sweep.runs if not only or r.name in only]
-    pending = [r for r in runs if run_state(sweep, r) != "done"]
+    runs = sweep.runs
+    if only:
+        # in the caller's order: --only is also how a user says which runs come first
+        by_name = {r.name: r for r in sweep.runs}
+        unknown = [n for n in only if n not in by_name]
+        if unknown:
+            raise SweepError("--only: no run named %s in sweep %s (runs: %s ... %s)"
+                             % (", ".join(unknown), sweep.name, sweep.runs[0].name, sweep.runs[-1].name))
+        runs = [by_name[n] for n in dict.fromkeys(only)]
+    pending = [r for r in runs if run_state(sweep, r) not in FINISHED]
     n_done0 = len(runs) - len(pending)
     report("sweep %s: %d runs, %d already done, %d to run (%d at a time, %d rank(s) each) in %s"
            % (sweep.name, len(runs), n_done0, len(pending), parallel, ranks, sweep.out))
-    results: Dict[str, str] = {r.name: "done" for r in runs if r not in pending}
+    results: Dict[str, str] = {r.name: run_state(sweep, r) for r in runs if r not in pending}
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, _forward_stop)
     walls: List[float] = []
     failed: List[str] = []
+    stopped: List[str] = []
     t_start = time.time()
     with ThreadPoolExecutor(max_workers=max(1, parallel)) as pool:
         futures = {pool.submit(execute, sweep, r, ranks, exe): r for r in pending}
@@ -334,6 +378,11 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
                 report("  %s: could not run: %s" % (r.name, e))
             state = run_state(sweep, r)
             results[r.name] = state
+            if _STOPPING and state != "done":
+                # stopped, not failed: a started run checkpointed, the rest never began
+                stopped.append(r.name)
+                report("  %s: %s" % (r.name, "stopped, continues from its checkpoint" if wall > 0 else "not started"))
+                continue
             walls.append(wall)
             if state != "done":
                 failed.append(r.name)
@@ -345,6 +394,8 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
                       str(sweep.run_dir(r)) + ".log", rc, wall, _fmt_time(eta)))
     if failed:
         report("sweep %s: %d run(s) failed: %s" % (sweep.name, len(failed), ", ".join(failed)))
+    if stopped:
+        report("sweep %s: stopped with %d run(s) not done; the same command continues it" % (sweep.name, len(stopped)))
     return results
 
 
@@ -355,7 +406,7 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
 def slurm_script(sweep: Sweep, ranks: int, time_limit: str, partition: Optional[str], exe: Path = DEFAULT_EXE,
                  python: str = sys.executable, extra: Sequence[str] = ()) -> Tuple[Path, List[int]]:
     """Write <sweep dir>/slurm/array.sh for the runs not done; returns (script, array indices)."""
-    todo = [i for i, r in enumerate(sweep.runs) if run_state(sweep, r) != "done"]
+    todo = [i for i, r in enumerate(sweep.runs) if run_state(sweep, r) not in FINISHED]
     sdir = sweep.out / "slurm"
     sdir.mkdir(parents=True, exist_ok=True)
     lines = ["#!/bin/bash",
@@ -443,6 +494,38 @@ def write_tables(rows: List[Dict[str, object]], out_dir: Path) -> Tuple[Path, Pa
     md += ["| " + " | ".join(cell(row.get(k)) for k in cols) + " |" for row in rows]
     md_path.write_text("\n".join(md) + "\n")
     return csv_path, md_path
+
+
+def write_study_tables(rows: List[Dict[str, object]], out_dir: Path, case_key: str = "case", section_key: str = "seawall.slope") -> Path:
+    """The paper's Table 2 layout (waves as rows, sections as columns) for the overtopping volume
+    and the two ratios to the bulge, with the mean ratio of each wave group (waves of the same
+    depth h) over the sections: study.md in out_dir. A run not completed is an empty cell."""
+    ok = [r for r in rows if r.get("status") == "completed" and r.get("overtopping.volume") is not None]
+    cases = list(dict.fromkeys(str(r.get(case_key)) for r in rows))
+    sections = sorted(dict.fromkeys(_section(r.get(section_key)) for r in rows))
+    cell = {(str(r.get(case_key)), _section(r.get(section_key))): r for r in ok}
+    lines = []
+    for key, title, fmt in (("overtopping.volume", "Overtopping volume [m^3/m]", "%.4f"),
+                            ("overtopping.volume_ratio", "Overtopping volume / bulge volume", "%.3f"),
+                            ("overtopping.ke_ratio", "Overtopping KE / bulge KE", "%.3f")):
+        lines += ["### " + title, "", "| wave | h [m] | H [m] | " + " | ".join(sections) + " |", "|---|---|---|" + "---|" * len(sections)]
+        for c in cases:
+            any_row = next((r for r in ok if str(r.get(case_key)) == c), {})
+            vals = [fmt % float(cell[(c, sec)][key]) if (c, sec) in cell and cell[(c, sec)].get(key) is not None else "" for sec in sections]
+            lines.append("| %s | %s | %s | %s |" % (c.upper(), any_row.get("h", ""), any_row.get("H", ""), " | ".join(vals)))
+        lines.append("")
+    lines += ["### Group means over the sections", "", "| depth h [m] | runs | V / V_bulge mean (min - max) | KE / KE_bulge mean (min - max) |", "|---|---|---|---|"]
+    for h in sorted({r.get("h") for r in ok if r.get("h") is not None}):
+        grp = [r for r in ok if r.get("h") == h]
+        parts = []
+        for key in ("overtopping.volume_ratio", "overtopping.ke_ratio"):
+            v = [float(r[key]) for r in grp if r.get(key) is not None]
+            parts.append("%.3f (%.3f - %.3f)" % (sum(v) / len(v), min(v), max(v)) if v else "")
+        lines.append("| %s | %d | %s | %s |" % (h, len(grp), parts[0], parts[1]))
+    path = out_dir / "study.md"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path
 
 
 SECTION_NAMES = {"0.25": "S1", "0.253333333333": "S1", "0.5": "S2", "1": "S3", "1.0": "S3", "2": "S4", "2.0": "S4", "vertical": "S5"}
@@ -534,13 +617,14 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
     tr = ref.series[time_column]
     rows = []
     for r in sweep.runs:
-        if run_state(sweep, r) != "done":
-            rows.append({"run": r.name, **r.values, "state": run_state(sweep, r)})
+        state = run_state(sweep, r)
+        if state not in FINISHED:
+            rows.append({"run": r.name, **r.values, "state": state})
             continue
         run = load_run(str(sweep.run_dir(r)))
         s = run.summary
         wall = s.get("wall_time_total_s", s.get("wall_time_s", 0.0))
-        row: Dict[str, object] = {"run": r.name, **r.values, "state": "done", "l0": s.get("l0"), "steps": s.get("steps"),
+        row: Dict[str, object] = {"run": r.name, **r.values, "state": state, "l0": s.get("l0"), "steps": s.get("steps"),
                                   "particles": sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy")),
                                   "wall_s": wall, "core_hours": wall * s.get("ranks", 1) / 3600.0}
         t = run.series.get(time_column)
@@ -566,7 +650,7 @@ def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    done = [r for r in rows if r.get("state") == "done" and r["run"] != reference]
+    done = [r for r in rows if r.get("state") in FINISHED and r["run"] != reference]
     fig, axes = plt.subplots(1, len(columns), figsize=(5.5 * len(columns), 4.5), squeeze=False)
     for ax, c in zip(axes[0], columns):
         import math

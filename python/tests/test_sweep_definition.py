@@ -76,3 +76,29 @@ def test_bad_sweeps_name_file_and_key(tmp_path, body, message):
     with pytest.raises(sw.SweepError) as e:
         sw.load_sweep(str(p))
     assert str(p) in str(e.value) and message in str(e.value)
+
+
+def test_only_runs_the_named_runs_in_the_given_order(tmp_path, monkeypatch):
+    s = sw.load_sweep(str(ROOT / "cases" / "sweeps" / "paper_section4.yaml"), out=str(tmp_path / "o"))
+    started = []
+    monkeypatch.setattr(sw, "execute", lambda sweep, r, ranks, exe: (started.append(r.name), (0, 1.0))[1])
+    res = sw.run_local(s, parallel=1, only=["t3_S5", "t2_S1", "t3_S5", "t9_S2"], report=lambda m: None)
+    assert started == ["t3_S5", "t2_S1", "t9_S2"]
+    assert set(res) == {"t3_S5", "t2_S1", "t9_S2"}
+    with pytest.raises(sw.SweepError, match="no run named t2_S7"):
+        sw.run_local(s, only=["t2_S1", "t2_S7"], report=lambda m: None)
+
+
+def test_study_tables_pivot_waves_by_sections_with_group_means(tmp_path):
+    def row(case, slope, h, vr, kr, status="completed"):
+        return {"run": "%s_%s" % (case, slope), "case": case, "seawall.slope": slope, "status": status, "h": h, "H": 0.05,
+                "overtopping.volume": vr * 0.1, "overtopping.volume_ratio": vr, "overtopping.ke_ratio": kr}
+
+    rows = [row("t4", "0.253333333333", 0.22, 0.20, 0.10), row("t4", "vertical", 0.22, 0.10, 0.04),
+            row("t7", "0.253333333333", 0.256, 0.50, 0.30), row("t7", "vertical", 0.256, 0.9, 0.9, status="failed")]
+    text = sw.write_study_tables(rows, tmp_path).read_text()
+    assert "| wave | h [m] | H [m] | S1 | S5 |" in text
+    assert "| T4 | 0.22 | 0.05 | 0.200 | 0.100 |" in text          # the volume-ratio block
+    assert "| T7 | 0.256 | 0.05 | 0.500 |  |" in text             # the failed run is an empty cell
+    assert "| 0.22 | 2 | 0.150 (0.100 - 0.200) | 0.070 (0.040 - 0.100) |" in text
+    assert "| 0.256 | 1 | 0.500 (0.500 - 0.500) | 0.300 (0.300 - 0.300) |" in text

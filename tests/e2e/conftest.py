@@ -15,7 +15,7 @@ EXE = Path(os.environ.get("CPM_PETSC", ROOT / "build" / "cpm_petsc"))
 # whole suite (e.g. CPM_EXTRA_ARGS="-set numerics.shifting.scaling=velocity"); they override a
 # test's own -set of the same key, so tests that compare two settings of that key compare nothing
 EXTRA_ARGS = os.environ.get("CPM_EXTRA_ARGS", "").split()
-ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1")
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_mpi_yield_when_idle="1", OMPI_MCA_hwloc_base_binding_policy="none", OMP_NUM_THREADS="1")
 
 
 def run_case(case: str, out: Path, ranks: int = 1, sets: dict | None = None, extra: list | None = None, check: bool = True) -> subprocess.CompletedProcess:

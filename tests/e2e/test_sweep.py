@@ -29,6 +29,15 @@ def summary(run_dir: Path) -> dict:
     return json.loads((run_dir / "summary.json").read_text())
 
 
+def spill_sweep(tmp_path: Path, name: str, sets: str, runs: str = "") -> Path:
+    """A sweep over the small spill case: `sets` is the YAML flow mapping's body, `runs` the lines
+    of an explicit run list."""
+    spec = tmp_path / "s.yaml"
+    body = "sweep:\n  name: %s\n  case: %s\n  set: {%s}\n" % (name, CASES / "spill.yaml", sets)
+    spec.write_text(body + ("  runs:\n" + runs if runs else ""))
+    return spec
+
+
 def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     out = tmp_path / "tiny"
     p = sweep_cli("run", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--parallel", "2")
@@ -70,20 +79,25 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     assert float(acc[ref]["volume.volume.rel_l2"]) == 0.0
     assert float(acc["l0-0.04_ppe_ksp_rtol-1e-08"]["volume.volume.rel_l2"]) > 0
     assert (out / "pareto.png").stat().st_size > 10000
+    # the archive keeps the outcomes without the HDF5: the runner skips its runs, and the table and
+    # the accuracy study read it as they read the sweep
+    arch = tmp_path / "archive"
+    p = sweep_cli("archive", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--to", str(arch))
+    assert p.returncode == 0 and "archived 4 finished run(s) of 4" in p.stdout, p.stdout + p.stderr
+    assert not list(arch.glob("runs/*/*.h5")) and len(list(arch.glob("runs/*/timeseries.csv.gz"))) == 4
+    p = sweep_cli("run", str(CASES / "sweep_tiny.yaml"), "--out", str(arch))
+    assert p.returncode == 0 and "4 already done, 0 to run" in p.stdout, p.stdout
+    p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(arch), "--reference", ref, "--columns", "volume.volume,weir.volume")
+    assert p.returncode == 0, p.stdout + p.stderr
+    arch_acc = {r["run"]: r for r in csv.DictReader(open(arch / "table.csv"))}
+    for name, r in acc.items():
+        assert arch_acc[name]["state"] == "archived"
+        assert float(arch_acc[name]["volume.volume.rel_l2"]) == pytest.approx(float(r["volume.volume.rel_l2"]), rel=1e-6, abs=1e-12)
 
 
 def test_a_failed_run_is_isolated_and_a_changed_run_reruns(tmp_path):
-    spec = tmp_path / "s.yaml"
-    spec.write_text(f"""
-sweep:
-  name: mixed
-  case: {CASES / 'spill.yaml'}
-  set: {{time.end: 0.1, output.snapshot_interval: 0, resolution.l0: 0.04}}
-  runs:
-    - {{name: good}}
-    - {{name: broken, numerics.support_ratio: -1}}
-    - {{name: also_good, resolution.l0: 0.05}}
-""")
+    spec = spill_sweep(tmp_path, "mixed", "time.end: 0.1, output.snapshot_interval: 0, resolution.l0: 0.04",
+                       "    - {name: good}\n    - {name: broken, numerics.support_ratio: -1}\n    - {name: also_good, resolution.l0: 0.05}\n")
     out = tmp_path / "o"
     p = sweep_cli("run", str(spec), "--out", str(out))
     assert p.returncode == 1
@@ -98,13 +112,7 @@ sweep:
 
 
 def test_an_interrupted_run_continues_from_its_checkpoint(tmp_path):
-    spec = tmp_path / "s.yaml"
-    spec.write_text(f"""
-sweep:
-  name: resume
-  case: {CASES / 'spill.yaml'}
-  set: {{time.end: 4.0, output.snapshot_interval: 0, output.timeseries_interval: 0, resolution.l0: 0.03}}
-""")
+    spec = spill_sweep(tmp_path, "resume", "time.end: 4.0, output.snapshot_interval: 0, output.timeseries_interval: 0, resolution.l0: 0.03")
     out = tmp_path / "o"
     proc = subprocess.Popen([PY, "-m", "cpmflume", "sweep", "run", str(spec), "--out", str(out)], env=PYENV,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -115,7 +123,8 @@ sweep:
     # the runner itself is stopped (Ctrl-C, a time limit): it passes SIGTERM on to the run
     proc.send_signal(signal.SIGTERM)
     log, _ = proc.communicate(timeout=300)
-    assert proc.returncode == 1 and "FAILED" in log
+    assert proc.returncode == 1 and "FAILED" not in log, log
+    assert "base: stopped, continues from its checkpoint" in log and "stopped with 1 run(s) not done" in log, log
     s = summary(out / "runs" / "base")
     assert s["status"] == "interrupted"
     p = sweep_cli("run", str(spec), "--out", str(out))
@@ -123,6 +132,45 @@ sweep:
     assert "-restart" in (out / "runs" / "base.log").read_text()
     s2 = summary(out / "runs" / "base")
     assert s2["status"] == "completed" and s2["provenance"]["segment"] == 1 and s2["t_end"] == pytest.approx(4.0)
+
+
+def _allowed_cpus(pid: int) -> set:
+    for line in Path("/proc/%d/status" % pid).read_text().splitlines():
+        if line.startswith("Cpus_allowed_list:"):
+            cpus = set()
+            for part in line.split(":")[1].strip().split(","):
+                lo, _, hi = part.partition("-")
+                cpus.update(range(int(lo), int(hi or lo) + 1))
+            return cpus
+    return set()
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores to tell bound from unbound runs")
+def test_parallel_runs_are_not_pinned_to_one_core(tmp_path):
+    """Each mpirun binds its rank 0 to core 0, so two runs side by side shared one core (found in
+    session 5: each at 50%). The runner must switch binding off itself, whatever the caller's env."""
+    spec = spill_sweep(tmp_path, "pin", "time.end: 3.0, output.snapshot_interval: 0, resolution.l0: 0.03",
+                       "    - {name: a, numerics.shifting.coefficient: 0.01}\n    - {name: b, numerics.shifting.coefficient: 0.02}\n")
+    out = tmp_path / "o"
+    env = {k: v for k, v in PYENV.items() if k != "OMPI_MCA_hwloc_base_binding_policy"}
+    proc = subprocess.Popen([PY, "-m", "cpmflume", "sweep", "run", str(spec), "--out", str(out), "--parallel", "2"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    seen = {}
+    deadline = time.time() + 120
+    while proc.poll() is None and time.time() < deadline and len(seen) < 2:
+        for cmd in Path("/proc").glob("[0-9]*/cmdline"):
+            try:
+                argv = cmd.read_bytes().split(b"\0")
+                if argv and argv[0].endswith(b"cpm_petsc") and str(out).encode() in b" ".join(argv):
+                    seen[int(cmd.parent.name)] = _allowed_cpus(int(cmd.parent.name))
+            except (OSError, ValueError):
+                pass
+        time.sleep(0.05)
+    log, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, log
+    assert len(seen) == 2, "did not catch both runs running: %s" % seen
+    for pid, cpus in seen.items():
+        assert len(cpus) > 1, "run %d is pinned to cpu(s) %s" % (pid, sorted(cpus))
 
 
 # ------------------------------------------------------------------------------------------------
