@@ -22,16 +22,18 @@ Each run is named from its values (``t4_slope-0.25``), deterministically; its ou
 A run is *done* when its directory holds ``summary.json`` with status ``completed``, a readable
 ``run.h5`` and a ``sweep_run.json`` whose spec equals the run's current spec (changing the sweep
 definition re-runs the runs it changes). A run that stopped with a checkpoint (a signal, a time
-limit) continues from it (``-restart``) instead of starting again.
+limit) continues from it (``-restart``) instead of starting again. A run is *archived* when
+``archive`` copied its outcomes (summary, resolved case, gzipped time series) into another
+sweep directory: there it counts as finished without its HDF5 files.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
-import shutil
 import re
 import shlex
+import shutil
 import signal
 import subprocess
 import sys

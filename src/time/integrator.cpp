@@ -109,7 +109,7 @@ void Integrator::keep_off_walls(StepContext &ctx)
   // (T2 at l0 = 0.02 did, on the lee face). Every push is counted.
   ParticleStore &ps = particles;
   const Real dmin = 0.5 * m_prm.l0, t_end = ctx.t + ctx.dt;
-  const Real xe = m_paddle ? m_paddle->position(t_end) - m_paddle_rest : 0.0;
+  const Real xe = m_paddle ? m_paddle->position(t_end) - m_paddle_rest : 0.0, u_paddle = m_paddle ? m_paddle->velocity(t_end) : 0.0;
   PetscInt pushes = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
@@ -124,7 +124,7 @@ void Integrator::keep_off_walls(StepContext &ctx)
       const Real d = (ps.x[i] - ax) * s0.nx + (ps.y[i] - s0.ay) * s0.ny;
       if (d < 0 || d >= dmin) continue; // behind the line: check_motion's business
       ps.x[i] += (dmin - d) * s0.nx, ps.y[i] += (dmin - d) * s0.ny;
-      const Real uw = s0.body == 1 && m_paddle ? m_paddle->velocity(t_end) : 0.0;
+      const Real uw = s0.body == 1 ? u_paddle : 0.0;
       const Real vn = (ps.u[i] - uw) * s0.nx + ps.v[i] * s0.ny;
       if (vn < 0) ps.u[i] -= vn * s0.nx, ps.v[i] -= vn * s0.ny;
       ++pushes;
@@ -528,6 +528,10 @@ PetscErrorCode Integrator::check_motion(StepContext &ctx)
   bool stop = false;
   PetscInt count = 0;
   PetscFunctionBeginUser;
+  // the paddle's trajectory is a Newton solve: once per step, not per particle (it was 17% of a
+  // T2 step when it sat in the loop below)
+  const Real x_end = m_paddle ? m_paddle->position(ctx.t + ctx.dt) : 0.0;
+  const Real xe_paddle = m_paddle ? x_end - m_paddle_rest : 0.0, rel_paddle = m_paddle ? x_end - m_paddle->position(ctx.t) : 0.0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
     for (const auto &s0 : m_segments) {
@@ -536,9 +540,8 @@ PetscErrorCode Integrator::check_motion(StepContext &ctx)
       geometry::Segment s = s0;
       Real rel = 0;
       if (s0.body == 1 && m_paddle) {
-        const Real xe = m_paddle->position(ctx.t + ctx.dt) - m_paddle_rest;
-        rel = m_paddle->position(ctx.t + ctx.dt) - m_paddle->position(ctx.t);
-        s.ax += xe, s.bx += xe;
+        rel = rel_paddle;
+        s.ax += xe_paddle, s.bx += xe_paddle;
       }
       if (!geometry::crosses(s, m_x0[i] + rel, m_y0[i], ps.x[i], ps.y[i])) continue;
       ++count;
