@@ -1,12 +1,56 @@
 /// \file wls_stencil.cpp
 /// \brief Per-particle 5x5 (or 2x2 fallback) weighted least-squares fits with Eigen fixed-size matrices.
 #include <cpm/wls/wls_stencil.hpp>
-#include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
 namespace cpm::wls {
+
+namespace {
+
+/// Inverse of the symmetric positive definite M (lower triangle read) by Cholesky and five
+/// substitutions, written out for 5x5: Eigen's general solve path (blocked triangular solves
+/// and its L1 condition estimator, several solves more) cost more than the moments themselves.
+/// Returns the exact reciprocal 1-norm condition number 1 / (|M|_1 |M^-1|_1), or 0 when M is
+/// not positive definite.
+Real inverse_spd(const Eigen::Matrix<Real, 5, 5> &M, Eigen::Matrix<Real, 5, 5> *C) noexcept
+{
+  Real L[5][5] = {}, inv_d[5];
+  for (int j = 0; j < 5; ++j) {
+    Real d = M(j, j);
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if (!(d > 0)) return 0;
+    L[j][j] = std::sqrt(d), inv_d[j] = 1.0 / L[j][j];
+    for (int i = j + 1; i < 5; ++i) {
+      Real v = M(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      L[i][j] = v * inv_d[j];
+    }
+  }
+  for (int c = 0; c < 5; ++c) {
+    Real y[5];
+    for (int i = 0; i < 5; ++i) { // L y = e_c
+      Real v = i == c ? 1.0 : 0.0;
+      for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+      y[i] = v * inv_d[i];
+    }
+    for (int i = 4; i >= 0; --i) { // L^T x = y
+      Real v = y[i];
+      for (int k = i + 1; k < 5; ++k) v -= L[k][i] * (*C)(k, c);
+      (*C)(i, c) = v * inv_d[i];
+    }
+  }
+  Real norm_m = 0, norm_c = 0;
+  for (int c = 0; c < 5; ++c) {
+    Real sm = 0, sc = 0;
+    for (int r = 0; r < 5; ++r) sm += std::fabs(r >= c ? M(r, c) : M(c, r)), sc += std::fabs((*C)(r, c));
+    norm_m = std::max(norm_m, sm), norm_c = std::max(norm_c, sc);
+  }
+  return 1.0 / (norm_m * norm_c);
+}
+
+} // namespace
 
 Real weight(Weight kind, Real r, Real rd) noexcept
 {
@@ -47,8 +91,8 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
       if (w <= 0) continue;
-      // the lower triangle only (15 of 25 products): M is symmetric, and LLT and its rcond read
-      // only that; Eigen's selfAdjointView rankUpdate measured slower than this at 5x5
+      // the lower triangle only (15 of 25 products): M is symmetric, and inverse_spd reads only
+      // that; Eigen's selfAdjointView rankUpdate measured slower than this at 5x5
       const Real w2 = w * w, P[5] = {h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk};
       for (int a = 0; a < 5; ++a) {
         const Real wa = w2 * P[a];
@@ -56,26 +100,17 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
       }
       ++count;
     }
-    bool second = false;
-    if (count >= prm.min_neighbors && !first_only) {
-      Eigen::LLT<Mat5> llt(M);
-      if (llt.info() == Eigen::Success && llt.rcond() >= prm.rcond_min) {
-        // C is symmetric: its rows 0, 1 and 2 + 4 are three solves, not a full inverse
-        Eigen::Matrix<Real, 5, 3> E = Eigen::Matrix<Real, 5, 3>::Zero();
-        E(0, 0) = 1, E(1, 1) = 1, E(2, 2) = 1, E(4, 2) = 1;
-        const Eigen::Matrix<Real, 5, 3> Cs = llt.solve(E);
-        const Vec5 cx = Cs.col(0), cy = Cs.col(1), cl = Cs.col(2);
-        for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-          const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
-          if (w <= 0) continue;
-          const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
-          const Real w2 = w * w;
-          gx[k] = w2 * cx.dot(P) * inv, gy[k] = w2 * cy.dot(P) * inv, lap[k] = w2 * cl.dot(P) * inv * inv;
-        }
-        second = true;
+    Mat5 C;
+    if (count >= prm.min_neighbors && !first_only && inverse_spd(M, &C) >= prm.rcond_min) {
+      // C is symmetric: f_x, f_y and the Laplacian take its columns 0, 1 and 2 + 4
+      const Vec5 cx = C.col(0), cy = C.col(1), cl = C.col(2) + C.col(4);
+      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+        const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
+        if (w <= 0) continue;
+        const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
+        const Real w2 = w * w;
+        gx[k] = w2 * cx.dot(P) * inv, gy[k] = w2 * cy.dot(P) * inv, lap[k] = w2 * cl.dot(P) * inv * inv;
       }
-    }
-    if (second) {
       order[i] = order_second, ++n_second;
       continue;
     }

@@ -25,7 +25,7 @@ struct WlsParams {
   Real radius = 0.026;     ///< r_d
   Real l0 = 0.01;
   int min_neighbors = 6;   ///< fewer active neighbours: no 2nd-order stencil
-  Real rcond_min = 1e-6;   ///< reciprocal condition estimate of the scaled M below which it is rejected
+  Real rcond_min = 1e-6;   ///< reciprocal 1-norm condition number of the scaled M below which it is rejected
 };
 
 enum Order : std::uint8_t { order_none = 0, order_first = 1, order_second = 2 };

@@ -2,6 +2,7 @@
 /// \brief CPM operators: exact for polynomials of degree <= 2 on regular, jittered and one-sided
 /// particle sets; measured convergence order on a smooth field (validation.md section 1).
 #include <cpm/wls/wls_stencil.hpp>
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 #include <cmath>
 #include <functional>
@@ -147,4 +148,35 @@ TEST(Fallback, FewNeighboursGiveFirstOrderOrNone)
   std::vector<std::uint8_t> a1(nl.size(), 1), w1(2, 1);
   st.build(x1, y1, nl, a1, w1, wls::WlsParams{});
   EXPECT_EQ(st.n_none, 2u);
+}
+
+TEST(Fallback, RcondMinIsTheExactOneNormConditionOfTheScaledMoments)
+{
+  // one-sided, nearly flat neighbourhood: a thin strip three rows (0.6 l0) deep, so the moment matrix is
+  // poorly conditioned in k^2 but still positive definite
+  const Real l0 = 0.01, rd = 3.1 * l0;
+  std::vector<Real> x, y;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = 0; j < 3; ++j) x.push_back(i * l0 + 0.13 * l0 * j), y.push_back(-j * 0.3 * l0);
+  const std::size_t centre = 9; // (0, 0)
+  neighbors::NeighborList nl;
+  nl.build(x, y, x.size(), x.size(), rd);
+  std::vector<std::uint8_t> active(nl.size(), 1), want(x.size(), 0);
+  want[centre] = 1;
+  // the reference: M = sum w^2 P P^T in the scaled offsets, and 1 / (|M|_1 |M^-1|_1) from a full inverse
+  Eigen::Matrix<Real, 5, 5> M = Eigen::Matrix<Real, 5, 5>::Zero();
+  for (std::size_t k = nl.begin(centre); k < nl.end(centre); ++k) {
+    const Real h = (x[nl[k]] - x[centre]) / l0, kk = (y[nl[k]] - y[centre]) / l0;
+    const Real w = wls::weight(wls::Weight::mps, std::sqrt(h * h + kk * kk) * l0, rd);
+    Eigen::Matrix<Real, 5, 1> P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
+    M += w * w * P * P.transpose();
+  }
+  const Real rcond = 1.0 / (M.cwiseAbs().colwise().sum().maxCoeff() * M.inverse().cwiseAbs().colwise().sum().maxCoeff());
+  ASSERT_GT(rcond, 1e-8);
+  ASSERT_LT(rcond, 1e-2);
+  wls::Stencils st;
+  st.build(x, y, nl, active, want, wls::WlsParams{wls::Weight::mps, rd, l0, 6, rcond * 0.999});
+  EXPECT_EQ(st.order[centre], wls::order_second);
+  st.build(x, y, nl, active, want, wls::WlsParams{wls::Weight::mps, rd, l0, 6, rcond * 1.001});
+  EXPECT_NE(st.order[centre], wls::order_second);
 }
