@@ -327,6 +327,25 @@ void Integrator::predictor(Real dt)
   }
 }
 
+Real Integrator::number_density(std::size_t i, bool *truncated) const
+{
+  // the MPS weight within r_e, or the Wendland kernel over the stencil support r_d (the wall and
+  // two dummy layers cover it for every fluid row); truncated: a free-surface fluid neighbour
+  // inside the sum's reach, so the missing air shortens it
+  const ParticleStore &ps = particles;
+  Real n = 0;
+  bool cut = false;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+    const std::size_t j = m_nl[k];
+    const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+    if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
+    else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
+    cut |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < m_prm.r_e);
+  }
+  *truncated = cut;
+  return n;
+}
+
 void Integrator::pressure_source(Real dt)
 {
   ParticleStore &ps = particles;
@@ -334,7 +353,10 @@ void Integrator::pressure_source(Real dt)
   const Source src = m_prm.spec.source;
   m_src.assign(ps.n_owned, 0.0);
   m_inv_rho.assign(ps.n_owned, 1.0 / m_prm.rho);
-  const Real re = m_prm.r_e, dt2 = dt * dt;
+  // the density output (update_density) takes the number densities computed here (same
+  // positions r*), -1 where none was
+  if (m_track_density) m_density.assign(ps.n_owned, -1.0);
+  const Real dt2 = dt * dt;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0) continue;
     Real div = 0;
@@ -346,19 +368,10 @@ void Integrator::pressure_source(Real dt)
     Real s = 0;
     if (src != Source::density) s = div / dt;
     if (src != Source::divergence) {
-      // number density at the predicted positions (the particles are at r* during the solve):
-      // the MPS weight within r_e, or the Wendland kernel over the stencil support r_d (the
-      // wall and two dummy layers cover it for every fluid row)
-      Real n = 0;
-      bool truncated = false;
-      for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-        const std::size_t j = m_nl[k];
-        const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
-        if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
-        else if (r < re && r > 0) n += re / r - 1.0;
-        truncated |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < re);
-      }
-      const Real ratio = n / m_prm.n0;
+      // number density at the predicted positions (the particles are at r* during the solve)
+      bool truncated;
+      const Real n = number_density(i, &truncated), ratio = n / m_prm.n0;
+      if (m_track_density && is_fluid(ps, i)) m_density[i] = m_prm.rho * n / m_prm.n0;
       if (src == Source::density) {
         s = (1.0 - ratio) / dt2;
         m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
@@ -376,18 +389,18 @@ void Integrator::pressure_source(Real dt)
 
 void Integrator::update_density()
 {
+  // after pressure_source: only the fluid particles without a PPE row (the free surface) and,
+  // with a divergence-only source, all of them still need their sum
   const ParticleStore &ps = particles;
-  m_density.assign(ps.n_owned, m_prm.rho);
+  if (m_density.size() != ps.n_owned) m_density.assign(ps.n_owned, -1.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if (!is_fluid(ps, i)) continue;
-    Real n = 0;
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-      const std::size_t j = m_nl[k];
-      const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
-      if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
-      else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
+    if (!is_fluid(ps, i)) {
+      m_density[i] = m_prm.rho;
+      continue;
     }
-    m_density[i] = m_prm.rho * n / m_prm.n0;
+    if (m_density[i] >= 0) continue;
+    bool truncated;
+    m_density[i] = m_prm.rho * number_density(i, &truncated) / m_prm.n0;
   }
   m_density_current = true;
 }

@@ -117,6 +117,7 @@ private:
   void keep_off_walls(StepContext &ctx);
   void count_crossings();
   void update_density();
+  Real number_density(std::size_t i, bool *truncated) const;
 
   struct LineCounter {
     Real x;
