@@ -507,14 +507,19 @@ PetscErrorCode Integrator::shift(Real dt)
     if (s > cap) sx *= cap / s, sy *= cap / s;
     m_dx[i] = sx, m_dy[i] = sy;
   }
+  // all the velocity corrections from the unshifted field first: updating in place let a
+  // particle's gradient see the neighbours already corrected before it, so the result depended
+  // on the particle order (and with it on the rank count and the slab cuts)
+  m_du.assign(ps.n_owned, 0.0), m_dv.assign(ps.n_owned, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || (m_dx[i] == 0 && m_dy[i] == 0)) continue;
     Real ux, uy, vx, vy;
     m_st.gradient(m_nl, ps.u, i, &ux, &uy);
     m_st.gradient(m_nl, ps.v, i, &vx, &vy);
-    ps.x[i] += m_dx[i], ps.y[i] += m_dy[i];
-    ps.u[i] += ux * m_dx[i] + uy * m_dy[i], ps.v[i] += vx * m_dx[i] + vy * m_dy[i];
+    m_du[i] = ux * m_dx[i] + uy * m_dy[i], m_dv[i] = vx * m_dx[i] + vy * m_dy[i];
   }
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    ps.x[i] += m_dx[i], ps.y[i] += m_dy[i], ps.u[i] += m_du[i], ps.v[i] += m_dv[i];
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
