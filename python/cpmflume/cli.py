@@ -48,7 +48,7 @@ def open_run(path: str) -> Run:
     if not os.path.isdir(path):
         raise CLIError("run directory %s: not found (or not a directory)" % path)
     for name in ("summary.json", "timeseries.csv"):
-        if not os.path.isfile(os.path.join(path, name)):
+        if not os.path.isfile(os.path.join(path, name)) and not os.path.isfile(os.path.join(path, name + ".gz")):
             raise CLIError("run directory %s: no %s (not a cpm_petsc output directory?)" % (path, name))
     try:
         run = load_run(path)
@@ -468,7 +468,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         rc, wall = sw.execute(sweep, r, args.ranks, exe, launcher=("srun",) if args.srun else ("mpirun",))
         state = sw.run_state(sweep, r)
         print("%s: %s (exit %d, %.1f s)" % (r.name, state, rc, wall))
-        return 0 if state == "done" else 1
+        return 0 if state in sw.FINISHED else 1
     if args.action == "slurm":
         script, todo = sw.slurm_script(sweep, args.ranks, args.time, args.partition, exe, extra=args.sbatch or [])
         print("wrote %s: %d of %d runs to do" % (script, len(todo), len(sweep.runs)))
@@ -482,7 +482,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.action == "archive":
         if not args.to:
             raise CLIError("sweep archive needs --to DIR")
-        names = sw.archive(sweep, Path(args.to))
+        try:
+            names = sw.archive(sweep, Path(args.to))
+        except sw.SweepError as e:
+            raise CLIError(str(e))
         print("archived %d finished run(s) of %d into %s%s" % (len(names), len(sweep.runs), args.to, (": " + ", ".join(names)) if names else ""))
         return 0
     if args.action == "accuracy":

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
 import shlex
@@ -46,11 +47,12 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_EXE = REPO / "build" / "cpm_petsc"
-# Binding off: each mpirun binds its ranks from core 0 up, so two 1-rank runs side by side would
-# share core 0 and leave core 1 idle (measured: each at 50% of a core).
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMPI_MCA_rmaps_base_oversubscribe": "1",
-           "OMPI_MCA_hwloc_base_binding_policy": "none",
            "OMP_NUM_THREADS": "1"}
+# Runs side by side on one machine: each mpirun binds its ranks from core 0 up, so two 1-rank runs
+# would share core 0 and leave core 1 idle (measured: each at 50% of a core). Not for Slurm, whose
+# tasks get cores of their own.
+SIDE_BY_SIDE_ENV = {"OMPI_MCA_hwloc_base_binding_policy": "none"}
 
 
 class SweepError(ValueError):
@@ -68,7 +70,20 @@ class RunSpec:
     values: Dict[str, str] = field(default_factory=dict)   # the swept values, for tables
 
     def spec_hash(self) -> str:
-        text = json.dumps({"case": self.case, "set": self.sets, "petsc": self.petsc}, sort_keys=True)
+        """What the run computes, independent of where the repository is checked out: the case
+        file relative to the repository (absolute only outside it), the overrides, the options."""
+        try:
+            case = Path(self.case).resolve().relative_to(REPO).as_posix()
+        except ValueError:
+            case = self.case
+        return self._hash(case)
+
+    def legacy_spec_hash(self) -> str:
+        """The hash of runs made before session 5, over the absolute case path: still accepted."""
+        return self._hash(self.case)
+
+    def _hash(self, case: str) -> str:
+        text = json.dumps({"case": case, "set": self.sets, "petsc": self.petsc}, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def args(self, out: Path, restart: Optional[Path] = None) -> List[str]:
@@ -213,14 +228,14 @@ def load_sweep(path: str, out: Optional[str] = None) -> Sweep:
 
 
 def run_state(sweep: Sweep, r: RunSpec) -> str:
-    """'done', 'resumable' (a checkpoint of this spec, not finished), 'failed' or 'todo'."""
+    """'done', 'archived' (outcomes kept by `archive`, no HDF5), 'resumable' (a checkpoint of
+    this spec, not finished), 'failed' or 'todo'."""
     d = sweep.run_dir(r)
-    marker = d / "sweep_run.json"
     try:
-        mine = json.loads(marker.read_text()).get("spec") == r.spec_hash()
+        marker = json.loads((d / "sweep_run.json").read_text())
     except (OSError, ValueError):
-        mine = False
-    if not mine:
+        marker = {}
+    if not isinstance(marker, dict) or marker.get("spec") not in (r.spec_hash(), r.legacy_spec_hash()):
         return "todo"
     try:
         summary = json.loads((d / "summary.json").read_text())
@@ -229,7 +244,7 @@ def run_state(sweep: Sweep, r: RunSpec) -> str:
     status = summary.get("status")
     if status == "completed" and _readable_h5(d / "run.h5"):
         return "done"
-    if status == "completed" and json.loads(marker.read_text()).get("archived") and (d / "timeseries.csv.gz").exists():
+    if status == "completed" and marker.get("archived") and (d / "timeseries.csv.gz").exists():
         return "archived"
     if (d / "checkpoint.h5").exists() and status in (None, "interrupted") and _readable_h5(d / "checkpoint.h5"):
         return "resumable"
@@ -248,19 +263,25 @@ def archive(sweep: Sweep, to: Path) -> List[str]:
     Returns the names archived."""
     import gzip
 
+    if Path(to).resolve() == sweep.out.resolve():
+        raise SweepError("archive: --to %s is the sweep's own directory; name another" % to)
     names = []
     for r in sweep.runs:
         if run_state(sweep, r) != "done":
             continue
         src, dst = sweep.run_dir(r), Path(to) / "runs" / r.name
-        dst.mkdir(parents=True, exist_ok=True)
+        part = dst.with_name(dst.name + ".part")  # a run appears whole or not at all
+        shutil.rmtree(part, ignore_errors=True)
+        part.mkdir(parents=True)
         for f in ARCHIVED_FILES:
-            shutil.copyfile(src / f, dst / f)
-        with open(src / "timeseries.csv", "rb") as fin, gzip.GzipFile(dst / "timeseries.csv.gz", "wb", mtime=0) as fout:
+            shutil.copyfile(src / f, part / f)
+        with open(src / "timeseries.csv", "rb") as fin, gzip.GzipFile(part / "timeseries.csv.gz", "wb", mtime=0) as fout:
             shutil.copyfileobj(fin, fout)
         marker = json.loads((src / "sweep_run.json").read_text())
-        marker["archived"] = True
-        (dst / "sweep_run.json").write_text(json.dumps(marker, indent=1))
+        marker.update(spec=r.spec_hash(), archived=True)
+        (part / "sweep_run.json").write_text(json.dumps(marker, indent=1))
+        shutil.rmtree(dst, ignore_errors=True)
+        part.rename(dst)
         names.append(r.name)
     return names
 
@@ -285,7 +306,8 @@ def command(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launc
     return launch + [str(exe)] + r.args(d, restart) + ["-cpm_monitor", "false"]
 
 
-def execute(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launcher: Sequence[str] = ("mpirun",)) -> Tuple[int, float]:
+def execute(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launcher: Sequence[str] = ("mpirun",),
+            env_extra: Optional[Dict[str, str]] = None) -> Tuple[int, float]:
     """Run one run to its end (log in <run dir>.log); returns (exit code, wall seconds)."""
     d = sweep.run_dir(r)
     state = run_state(sweep, r)
@@ -300,7 +322,7 @@ def execute(sweep: Sweep, r: RunSpec, ranks: int, exe: Path = DEFAULT_EXE, launc
     (d / "sweep_run.json").write_text(json.dumps({"sweep": sweep.name, "name": r.name, "spec": r.spec_hash(), "case": r.case,
                                                   "set": r.sets, "petsc": r.petsc, "values": r.values,
                                                   "command": " ".join(shlex.quote(c) for c in cmd)}, indent=1))
-    env = dict(os.environ, **MPI_ENV)
+    env = dict(os.environ, **MPI_ENV, **(env_extra or {}))
     t0 = time.time()
     with open(str(d) + ".log", "a") as log:
         log.write("$ %s\n" % " ".join(shlex.quote(c) for c in cmd))
@@ -363,14 +385,31 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
     report("sweep %s: %d runs, %d already done, %d to run (%d at a time, %d rank(s) each) in %s"
            % (sweep.name, len(runs), n_done0, len(pending), parallel, ranks, sweep.out))
     results: Dict[str, str] = {r.name: run_state(sweep, r) for r in runs if r not in pending}
-    for sig in (signal.SIGTERM, signal.SIGINT):
-        signal.signal(sig, _forward_stop)
+    global _STOPPING
+    _STOPPING = False
+    previous = {sig: signal.signal(sig, _forward_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
+    # a caller's own binding policy wins; otherwise runs side by side must not share core 0
+    extra = {k: v for k, v in SIDE_BY_SIDE_ENV.items() if k not in os.environ} if parallel > 1 else {}
     walls: List[float] = []
     failed: List[str] = []
     stopped: List[str] = []
-    t_start = time.time()
+    try:
+        _run_pool(sweep, pending, ranks, parallel, exe, extra, report, results, walls, failed, stopped, len(runs))
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if failed:
+        report("sweep %s: %d run(s) failed: %s" % (sweep.name, len(failed), ", ".join(failed)))
+    if stopped:
+        report("sweep %s: stopped with %d run(s) not done; the same command continues it" % (sweep.name, len(stopped)))
+    return results
+
+
+def _run_pool(sweep: Sweep, pending: List[RunSpec], ranks: int, parallel: int, exe: Path, extra: Dict[str, str],
+              report: Callable[[str], None], results: Dict[str, str], walls: List[float], failed: List[str],
+              stopped: List[str], n_runs: int) -> None:
     with ThreadPoolExecutor(max_workers=max(1, parallel)) as pool:
-        futures = {pool.submit(execute, sweep, r, ranks, exe): r for r in pending}
+        futures = {pool.submit(execute, sweep, r, ranks, exe, env_extra=extra): r for r in pending}
         for k, fut in enumerate(as_completed(futures), 1):
             r = futures[fut]
             try:
@@ -380,25 +419,24 @@ def run_local(sweep: Sweep, ranks: int = 1, parallel: int = 1, exe: Path = DEFAU
                 report("  %s: could not run: %s" % (r.name, e))
             state = run_state(sweep, r)
             results[r.name] = state
-            if _STOPPING and state != "done":
-                # stopped, not failed: a started run checkpointed, the rest never began
+            if _STOPPING and state in ("resumable", "todo"):
+                # stopped, not failed: a started run checkpointed (or had not reached its first
+                # checkpoint and starts again), the rest never began
                 stopped.append(r.name)
-                report("  %s: %s" % (r.name, "stopped, continues from its checkpoint" if wall > 0 else "not started"))
+                how = {"resumable": "stopped, continues from its checkpoint", "todo": "stopped before its first checkpoint: starts again"}
+                report("  %s: %s" % (r.name, how[state] if wall > 0 else "not started"))
                 continue
             walls.append(wall)
             if state != "done":
                 failed.append(r.name)
+            # the runs still to go at the mean wall time of the finished ones, `parallel` at a time
+            # (elapsed / finished would count a batch of parallel runs as one)
             left = len(pending) - k
-            elapsed = time.time() - t_start
-            eta = elapsed / k * left if k else 0.0
+            eta = sum(walls) / len(walls) * math.ceil(left / max(1, parallel))
+            n_done = sum(1 for v in results.values() if v in FINISHED)  # the ones finished before included
             report("[%d/%d done, %d failed] %s: %s (exit %d, %.1f s)  ETA %s"
-                   % (n_done0 + k - len(failed), len(runs), len(failed), r.name, "ok" if state == "done" else "FAILED, see " +
+                   % (n_done, n_runs, len(failed), r.name, "ok" if state == "done" else "FAILED, see " +
                       str(sweep.run_dir(r)) + ".log", rc, wall, _fmt_time(eta)))
-    if failed:
-        report("sweep %s: %d run(s) failed: %s" % (sweep.name, len(failed), ", ".join(failed)))
-    if stopped:
-        report("sweep %s: stopped with %d run(s) not done; the same command continues it" % (sweep.name, len(stopped)))
-    return results
 
 
 # ------------------------------------------------------------------------------------------------

@@ -81,7 +81,7 @@ def test_bad_sweeps_name_file_and_key(tmp_path, body, message):
 def test_only_runs_the_named_runs_in_the_given_order(tmp_path, monkeypatch):
     s = sw.load_sweep(str(ROOT / "cases" / "sweeps" / "paper_section4.yaml"), out=str(tmp_path / "o"))
     started = []
-    monkeypatch.setattr(sw, "execute", lambda sweep, r, ranks, exe: (started.append(r.name), (0, 1.0))[1])
+    monkeypatch.setattr(sw, "execute", lambda sweep, r, ranks, exe, **kw: (started.append(r.name), (0, 1.0))[1])
     res = sw.run_local(s, parallel=1, only=["t3_S5", "t2_S1", "t3_S5", "t9_S2"], report=lambda m: None)
     assert started == ["t3_S5", "t2_S1", "t9_S2"]
     assert set(res) == {"t3_S5", "t2_S1", "t9_S2"}
@@ -102,3 +102,16 @@ def test_study_tables_pivot_waves_by_sections_with_group_means(tmp_path):
     assert "| T7 | 0.256 | 0.05 | 0.500 |  |" in text             # the failed run is an empty cell
     assert "| 0.22 | 2 | 0.150 (0.100 - 0.200) | 0.070 (0.040 - 0.100) |" in text
     assert "| 0.256 | 1 | 0.500 (0.500 - 0.500) | 0.300 (0.300 - 0.300) |" in text
+
+
+def test_a_run_spec_does_not_depend_on_where_the_repository_is(monkeypatch):
+    # the same run in two checkouts: an archive made in one is recognised in the other
+    r = dict(sets={"resolution.l0": "0.02"}, petsc={"ppe_ksp_rtol": "1e-8"})
+    monkeypatch.setattr(sw, "REPO", Path("/work/main"))
+    here = sw.RunSpec("t2_S1", "/work/main/cases/t2.yaml", **r).spec_hash()
+    monkeypatch.setattr(sw, "REPO", Path("/tmp/clone"))
+    there = sw.RunSpec("t2_S1", "/tmp/clone/cases/t2.yaml", **r).spec_hash()
+    assert here == there
+    # and it still tells runs apart
+    assert sw.RunSpec("t2_S1", "/tmp/clone/cases/t3.yaml", **r).spec_hash() != there
+    assert sw.RunSpec("t2_S1", "/tmp/clone/cases/t2.yaml", sets={"resolution.l0": "0.01"}, petsc=r["petsc"]).spec_hash() != there
