@@ -3,8 +3,8 @@
 # S5 = vertical; the toe slides on the 1:20 beach), 40 runs named t4_S1 ... t9_S5. S1 is the cases'
 # own 0.2533 (= 0.076 / 0.300, the toe exactly at P2), which the paper rounds to 0.25.
 # The paper ran l0 = 0.005; the sweep's default is the coarse l0 = 0.02 (7,361 particles for T2,
-# about 8,400 steps): measured 20-27 min per run on 1 rank with two runs side by side on the
-# session 5 machine, so the 40 runs take about 8 h (docs/parametric-study.md). Change the
+# about 8,400 steps): measured 14-15 min per run on 1 rank with two runs side by side on the
+# otherwise quiet session 5 machine, so the 40 runs take about 5 h (docs/parametric-study.md). Change the
 # resolution for every run by editing set:, then
 #   python3 -m cpmflume sweep run cases/sweeps/paper_section4.yaml --parallel 2
 sweep:

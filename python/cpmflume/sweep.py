@@ -611,7 +611,7 @@ def plot_study(rows: List[Dict[str, object]], out_dir: Path, case_key: str = "ca
         ax.set_xticklabels([c.upper() for c in cases])
         ax.set_ylabel(ylabel)
         ax.set_title(title)
-        ax.legend(title="section", ncol=len(sections), fontsize=8)
+        ax.legend(title="section", fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # outside: bars reach the top
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
         fig.savefig(out_dir / fname, dpi=120)
