@@ -16,6 +16,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .run import Run, Snapshot, load_run
+from .seawall import PEAK_WINDOW
 
 #: Columns that ``compare`` leaves out unless asked for: the abscissa and solver diagnostics.
 COMPARE_SKIP = ("t", "step", "dt", "ppe_iterations", "imbalance")
@@ -386,7 +387,7 @@ def cmd_seawall(args: argparse.Namespace) -> int:
     from .seawall import headline, plot_seawall
 
     runs = [open_run(p) for p in args.runs]
-    heads = [headline(r) for r in runs]
+    heads = [headline(r, window=args.window) for r in runs]
     keys = [k for k in heads[0] if all(k in h for h in heads)]
     print(_table(["quantity"] + [os.path.basename(os.path.normpath(r.path)) for r in runs],
                  [[k] + [_fmt(h[k]) for h in heads] for k in keys]))
@@ -602,6 +603,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="directory for the plots (gauges, pressures, forces, overtopping, snapshots)")
     s.add_argument("--labels", help="comma-separated legend labels, one per run")
     s.add_argument("--no-snapshots", action="store_true", help="skip the particle snapshots")
+    s.add_argument("--window", type=float, default=PEAK_WINDOW,
+                   help="also the peaks of the pressures and forces averaged over this many seconds (default %(default)s; 0: none)")
     s.set_defaults(func=cmd_seawall)
 
     s = sub.add_parser("movie", help="render snapshots to a movie with ffmpeg")

@@ -18,11 +18,37 @@ def lab_time(run: Run) -> np.ndarray:
     return run.series["t_lab"] if "t_lab" in run.series else run.series["t"]
 
 
-def headline(run: Run) -> Dict[str, float]:
+#: The default averaging window of the windowed peaks [s]. An impact's impulsive spike is not
+#: reproducible at l0 = 0.02 (four runs that differ only in rank count: p7's peak spread 17%
+#: of its mean), its quasi-static part is (50 ms window: 3%); docs/accuracy-vs-cost.md.
+PEAK_WINDOW = 0.05
+
+
+def windowed_peak(t: np.ndarray, x: np.ndarray, window: float) -> float:
+    """The largest value over time of x averaged over a centred window of `window` seconds.
+
+    Exact for the piecewise-linear signal through the samples, which may be unevenly spaced
+    (adaptive dt); near the ends the window is cut to the record. window <= 0: the plain peak.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if window <= 0 or len(t) < 2:
+        return float(np.max(x))
+    integral = np.concatenate(([0.0], np.cumsum(0.5 * (x[1:] + x[:-1]) * np.diff(t))))
+    lo = np.maximum(t - 0.5 * window, t[0])
+    hi = np.minimum(t + 0.5 * window, t[-1])
+    span = hi - lo
+    mean = (np.interp(hi, t, integral) - np.interp(lo, t, integral)) / np.where(span > 0, span, 1.0)
+    return float(np.max(np.where(span > 0, mean, x)))
+
+
+def headline(run: Run, window: float = PEAK_WINDOW) -> Dict[str, float]:
     """The numbers an engineer asks for first: overtopping volume, KE and their ratios to the
-    bulge, peak dynamic pressures and forces, the crest at g1, and the cost."""
+    bulge, peak dynamic pressures and forces (the plain peak, and the peak of the `window`-second
+    average, which is the reproducible part), the crest at g1, and the cost."""
     res = run.summary.get("results", {})
     s = run.series
+    tag = f"{window * 1000:g}ms"
     out: Dict[str, float] = {}
     for key in ("overtopping.volume", "overtopping.volume_ratio", "overtopping.ke", "overtopping.ke_ratio", "overtopping.ke_density"):
         if key in res:
@@ -30,12 +56,17 @@ def headline(run: Run) -> Dict[str, float]:
     for p in SENSORS:
         if f"{p}.pdyn_max" in res:
             out[f"{p}.pdyn_max"] = res[f"{p}.pdyn_max"]
+        if window > 0 and f"{p}.pdyn" in s:
+            out[f"{p}.pdyn_max_{tag}"] = windowed_peak(s["t"], s[f"{p}.pdyn"], window)
     for f in ("seaward", "lee"):
         for q in ("FH", "FV"):
             for ext in ("max", "min"):
                 k = f"{f}.{q}_{ext}"
                 if k in res:
                     out[k] = res[k]
+            if window > 0 and f"{f}.{q}" in s:
+                out[f"{f}.{q}_max_{tag}"] = windowed_peak(s["t"], s[f"{f}.{q}"], window)
+                out[f"{f}.{q}_min_{tag}"] = -windowed_peak(s["t"], -s[f"{f}.{q}"], window)
     if "g1.eta" in s:
         out["g1.eta_max"] = float(np.max(s["g1.eta"]))
     out["wall_time_s"] = run.summary.get("wall_time_s", float("nan"))

@@ -454,7 +454,7 @@ def seawall_series(n: int = 401) -> Dict[str, np.ndarray]:
 def test_seawall_headline_and_moments(tmp_path):
     from cpmflume import seawall
 
-    d = make_run(tmp_path, "sw", seawall_series())
+    d = make_run(tmp_path, "sw", seawall_series(4001))
     run = load_run(d)
     with open(os.path.join(d, "summary.json")) as f:
         summ = json.load(f)
@@ -466,6 +466,9 @@ def test_seawall_headline_and_moments(tmp_path):
     assert h["overtopping.volume"] == 0.0124 and h["overtopping.volume_ratio"] == 0.206
     assert h["p7.pdyn_max"] == pytest.approx(800, rel=1e-3)
     assert h["seaward.FV_min"] == pytest.approx(-30, rel=1e-3)
+    # a 0.1 s Gaussian averaged over 50 ms: sqrt(pi) 0.1 erf(0.25) / 0.05 = 0.97955 of its peak
+    assert h["p7.pdyn_max_50ms"] == pytest.approx(800 * 0.97955, rel=1e-3)
+    assert h["seaward.FV_min_50ms"] == pytest.approx(-30 * 0.97955, rel=1e-3)
     m = seawall.moments(run)
     assert m["impact"] == pytest.approx(6.0, abs=0.03)
     assert m["breaker"] == pytest.approx(5.75, abs=0.03)
@@ -473,12 +476,31 @@ def test_seawall_headline_and_moments(tmp_path):
     np.testing.assert_allclose(seawall.lab_time(run), run.series["t"] - 4.61)
 
 
+def test_windowed_peak_separates_a_spike_from_the_quasi_static_load():
+    """An impact: a 2 ms spike of 3000 Pa on a 0.3 s plateau of 600 Pa, sampled unevenly (the
+    solver's adaptive dt). The plain peak is the spike; a 50 ms average keeps the plateau plus
+    the spike's area spread over the window."""
+    from cpmflume import seawall
+
+    rng = np.random.default_rng(3)
+    t = np.sort(np.concatenate(([0.0, 2.0], rng.uniform(0.0, 2.0, 3000), np.linspace(0.999, 1.003, 41))))
+    plateau = np.where((t >= 0.8) & (t <= 1.1), 600.0, 0.0)
+    spike = 3000.0 * np.clip(1.0 - np.abs(t - 1.001) / 0.001, 0.0, None)  # triangle, 2 ms base
+    x = plateau + spike
+    assert seawall.windowed_peak(t, x, 0.0) == pytest.approx(3000.0 + 600.0, rel=1e-9)
+    # the triangle's area is 3000 * 0.001 = 3 Pa s; over 50 ms that adds 60 Pa to the plateau
+    # (the plateau's edges are resolved only to the sample spacing, about 0.7 ms)
+    assert seawall.windowed_peak(t, x, 0.05) == pytest.approx(600.0 + 3.0 / 0.05, rel=2e-3)
+    # a constant stays itself, up to the record's ends
+    assert seawall.windowed_peak(t, np.full_like(t, 7.0), 0.05) == pytest.approx(7.0, rel=1e-12)
+
+
 def test_cli_seawall_table_and_plots(tmp_path, capsys):
     d = make_run(tmp_path, "sw", seawall_series())
     out = tmp_path / "plots"
     assert cli.main(["seawall", d, d, "--labels", "a,b", "--out", str(out), "--no-snapshots"]) == 0
     text = capsys.readouterr().out
-    assert "seaward.FH_max" in text and "p7.pdyn_max" in text
+    assert "seaward.FH_max" in text and "p7.pdyn_max" in text and "p7.pdyn_max_50ms" in text
     for name in ("gauges", "pressures", "forces", "overtopping"):
         assert is_png(str(out / f"{name}.png")), name
 
