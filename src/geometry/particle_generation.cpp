@@ -223,9 +223,14 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
           in = inside_polygon(region.polygon, px, py);
         }
         if (!in) continue;
+        // A wall particle owns the half cell up to l0/2 from its line, so water starts there:
+        // the lattice points beyond it sample that area without bias at any wall angle. (A 0.75 l0
+        // clearance left the first layer 0.75-1.75 l0 from a sloping wall, a mean gap of l0/4
+        // that the density term kept trying to close: a 9 cm/s current in still water over the
+        // beach; docs/seawall.md section 7.) Walls along the lattice keep their first row at l0.
         bool clear = true;
         for (const auto &s : segs)
-          if (distance_to_segment(s, px, py) < 0.75 * l0) clear = false;
+          if (distance_to_segment(s, px, py) <= (0.5 + 1e-9) * l0) clear = false;
         if (clear && !near_existing(grid, out, px, py, 0.5 * l0)) {
           grid.cells[grid.key(px, py)].push_back(out.size());
           out.push_back({px, py, 0, 0, Kind::fluid, -1, 0, 0, 0});

@@ -3,6 +3,7 @@
 #include <cpm/geometry/particle_generation.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
+#include <map>
 
 using namespace cpm;
 
@@ -88,4 +89,39 @@ TEST(Generation, SegmentsCrossing)
   EXPECT_FALSE(geometry::crosses(s, 1.5, 0.1, 1.5, -0.1));
   EXPECT_NEAR(geometry::distance_to_segment(s, 0.5, 0.3), 0.3, 1e-15);
   EXPECT_NEAR(geometry::distance_to_segment(s, 2, 0), 1.0, 1e-15);
+}
+
+TEST(Generation, WaterMeetsASlopingBedWithoutAGap)
+{
+  // Over a sloping bed the lattice columns meet the wall line at every height. The lowest
+  // particle of a column must sit l0 from the wall on average (the wall particle's half cell
+  // plus the particle's own), as on a flat bed: a mean gap makes the water settle and the
+  // density term drive a current (docs/seawall.md section 7). A 0.75 l0 clearance gave 1.25 l0.
+  for (const Real slope : {0.05, 0.2533}) {
+    const Real l0 = 0.02, cos_t = 1.0 / std::hypot(1.0, slope);
+    casefile::CaseSpec s;
+    s.resolution.l0 = l0;
+    casefile::WallSpec w;
+    w.name = "bed";
+    w.points = {{-0.2, -0.2 * slope}, {2.2, 2.2 * slope}};
+    s.geometry.walls.push_back(w);
+    casefile::FluidRegionSpec f; // the water above the bed line, 0 <= x <= 2
+    f.shape = casefile::FluidRegionSpec::Shape::polygon;
+    f.polygon = {{0, -0.01}, {2, 2 * slope - 0.01}, {2, 0.8}, {0, 0.8}};
+    s.geometry.fluid.push_back(f);
+    const auto g = geometry::generate(s);
+    std::map<long, Real> lowest; // column index -> normal distance of its lowest particle
+    for (const auto &p : g) {
+      if (p.kind != Kind::fluid) continue;
+      const long c = std::lround(p.x / l0);
+      const Real d = (p.y - slope * p.x) * cos_t;
+      auto it = lowest.find(c);
+      if (it == lowest.end() || d < it->second) lowest[c] = d;
+    }
+    ASSERT_GE(lowest.size(), 100u); // the columns x = 0 ... 2 (those on the region's edges may fall out)
+    Real mean = 0, dmin = 1e300;
+    for (const auto &[c, d] : lowest) mean += d / lowest.size(), dmin = std::min(dmin, d);
+    EXPECT_NEAR(mean / l0, 1.0, 0.05) << "slope " << slope << ": mean distance of the first layer from the wall";
+    EXPECT_GT(dmin, 0.5 * l0) << "slope " << slope << ": inside the wall particles' half cell";
+  }
 }
