@@ -22,7 +22,10 @@ THRESHOLDS = (1e-10, 1e-6, 1e-3, 1e-2, 5e-2)
 
 def series(path):
     if os.path.isdir(path):
-        path = next(p for p in (os.path.join(path, "timeseries.csv"), os.path.join(path, "timeseries.csv.gz")) if os.path.exists(p))
+        found = [p for p in (os.path.join(path, "timeseries.csv"), os.path.join(path, "timeseries.csv.gz")) if os.path.exists(p)]
+        if not found:
+            raise SystemExit(f"{path}: no timeseries.csv or timeseries.csv.gz")
+        path = found[0]
     with (gzip.open if path.endswith(".gz") else open)(path, "rt") as f:
         head = f.readline().strip().split(",")
         data = np.loadtxt(f, delimiter=",", ndmin=2)
@@ -43,7 +46,9 @@ def compare_series(a, b, tmax, columns):
     print(f"total KE differs (relative to its peak) by more than " + ", ".join(parts) + f" (t <= {t_end:.2f})")
     for c in columns:
         if c in ia and c in ib:
-            print(f"  {c:22s} peak {np.nanmax(ia[c]):.5g} vs {np.nanmax(ib[c]):.5g}   at t = {t_end:.2f}: {ia[c][-1]:.5g} vs {ib[c][-1]:.5g}")
+            # peaks from the samples themselves (the common grid would cut them)
+            pa, pb = np.nanmax(a[c][a["t"] <= t_end]), np.nanmax(b[c][b["t"] <= t_end])
+            print(f"  {c:22s} peak {pa:.5g} vs {pb:.5g}   at t = {t_end:.2f}: {ia[c][-1]:.5g} vs {ib[c][-1]:.5g}")
 
 
 def snapshot(path):
@@ -64,6 +69,9 @@ def compare_snapshots(dir_a, dir_b, tmax):
         tb, gb, xb, kb, fb = snapshot(os.path.join(dir_b, "snapshots", n))
         if ta > tmax:
             break
+        if abs(ta - tb) > 1e-9 * max(1.0, abs(ta)):
+            print(f"{n}: t = {ta:.4f} in A but {tb:.4f} in B (adaptive steps); skipped")
+            continue
         if len(ga) != len(gb) or not np.array_equal(ga, gb):
             print(f"t = {ta:6.2f}: the runs hold different particles (removals); stopping here")
             break

@@ -25,20 +25,33 @@ PEAK_WINDOW = 0.05
 
 
 def windowed_peak(t: np.ndarray, x: np.ndarray, window: float) -> float:
-    """The largest value over time of x averaged over a centred window of `window` seconds.
+    """The largest value, over the sample times, of x averaged over a centred window of `window`
+    seconds.
 
-    Exact for the piecewise-linear signal through the samples, which may be unevenly spaced
-    (adaptive dt); near the ends the window is cut to the record. window <= 0: the plain peak.
+    The average is exact for the piecewise-linear signal through the samples, which may be
+    unevenly spaced (adaptive dt); near the ends the window is cut to the record, and a window
+    longer than the record gives the record's mean. So the result depends on the sampling
+    (`output.timeseries_interval`) only as far as the samples miss the signal. window <= 0: the
+    plain peak. NaN samples give NaN.
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     if window <= 0 or len(t) < 2:
         return float(np.max(x))
-    integral = np.concatenate(([0.0], np.cumsum(0.5 * (x[1:] + x[:-1]) * np.diff(t))))
+    dt = np.diff(t)
+    slope = np.diff(x) / np.where(dt > 0, dt, 1.0)
+    cum = np.concatenate(([0.0], np.cumsum(0.5 * (x[1:] + x[:-1]) * dt)))
+
+    def integral(tau: np.ndarray) -> np.ndarray:
+        # the integral from t[0] to tau of the linear interpolant: quadratic within a sample interval
+        k = np.clip(np.searchsorted(t, tau, side="right") - 1, 0, len(t) - 2)
+        s = tau - t[k]
+        return cum[k] + x[k] * s + 0.5 * slope[k] * s * s
+
     lo = np.maximum(t - 0.5 * window, t[0])
     hi = np.minimum(t + 0.5 * window, t[-1])
     span = hi - lo
-    mean = (np.interp(hi, t, integral) - np.interp(lo, t, integral)) / np.where(span > 0, span, 1.0)
+    mean = (integral(hi) - integral(lo)) / np.where(span > 0, span, 1.0)
     return float(np.max(np.where(span > 0, mean, x)))
 
 
@@ -48,7 +61,7 @@ def headline(run: Run, window: float = PEAK_WINDOW) -> Dict[str, float]:
     average, which is the reproducible part), the crest at g1, and the cost."""
     res = run.summary.get("results", {})
     s = run.series
-    tag = f"{window * 1000:g}ms"
+    tag = f"{window * 1000:g}ms".replace(".", "p")  # keys use dots as separators
     out: Dict[str, float] = {}
     for key in ("overtopping.volume", "overtopping.volume_ratio", "overtopping.ke", "overtopping.ke_ratio", "overtopping.ke_density"):
         if key in res:

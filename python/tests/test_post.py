@@ -491,8 +491,14 @@ def test_windowed_peak_separates_a_spike_from_the_quasi_static_load():
     # the triangle's area is 3000 * 0.001 = 3 Pa s; over 50 ms that adds 60 Pa to the plateau
     # (the plateau's edges are resolved only to the sample spacing, about 0.7 ms)
     assert seawall.windowed_peak(t, x, 0.05) == pytest.approx(600.0 + 3.0 / 0.05, rel=2e-3)
-    # a constant stays itself, up to the record's ends
-    assert seawall.windowed_peak(t, np.full_like(t, 7.0), 0.05) == pytest.approx(7.0, rel=1e-12)
+    # exact between samples: a triangle sampled only at its corners, averaged over [0.25, 0.75]
+    assert seawall.windowed_peak([0.0, 0.5, 1.0], [0.0, 1.0, 0.0], 0.5) == pytest.approx(0.75, rel=1e-12)
+    # a ramp's window mean is its value at the window's centre, also where the window is cut
+    # short at the record's end (mean over [0.9, 1.0] = 0.95 of x = t)
+    ramp = np.linspace(0.0, 1.0, 11)
+    assert seawall.windowed_peak(ramp, ramp, 0.2) == pytest.approx(0.95, rel=1e-12)
+    # a window longer than the record: the record's mean
+    assert seawall.windowed_peak(ramp, ramp, 5.0) == pytest.approx(0.5, rel=1e-12)
 
 
 def test_cli_seawall_table_and_plots(tmp_path, capsys):

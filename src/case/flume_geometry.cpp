@@ -183,6 +183,17 @@ bool expand_flume(CaseSpec &s, std::string *why)
   if (!seawall_profile(f, &f.profile, &g.faces, why)) return false;
   const auto &prof = f.profile;
   const double x0 = prof.front()[0], z0 = prof.front()[1], x_end = prof.back()[0];
+  {
+    // before anything is sampled at l0/4 along the flume: at a tiny l0 that alone took minutes
+    // and gigabytes (found by the fuzzer); the bound is the loader's particle limit
+    double zlo = z0;
+    for (const auto &p : prof) zlo = std::min(zlo, p[1]);
+    const double n = (x_end - x0) * (h0 - zlo) / (l0 * l0);
+    if (!(n <= 2147483647.0)) {
+      *why = "about " + f2s(n) + " fluid particles at resolution.l0 = " + f2s(l0) + " (the water's bounding box): more than the 2^31 - 1 rows PETSc's 32-bit indices allow";
+      return false;
+    }
+  }
   if (!(h0 > z0 + 2 * l0)) {
     *why = "water.depth " + f2s(h0) + " leaves less than 2 l0 of water at the paddle (bed at z = " + f2s(z0) + ")";
     return false;
