@@ -11,25 +11,22 @@ displacement between the same particle (by id) in the two runs and where it is: 
 a perturbation is amplified first.
 """
 import argparse
-import glob
-import gzip
 import os
+import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from cpmflume.run import load_run, read_series, read_snapshot  # noqa: E402
 
 THRESHOLDS = (1e-10, 1e-6, 1e-3, 1e-2, 5e-2)
 
 
 def series(path):
+    """The time series of a run directory (run.h5, timeseries.csv or its archived .gz) or file."""
     if os.path.isdir(path):
-        found = [p for p in (os.path.join(path, "timeseries.csv"), os.path.join(path, "timeseries.csv.gz")) if os.path.exists(p)]
-        if not found:
-            raise SystemExit(f"{path}: no timeseries.csv or timeseries.csv.gz")
-        path = found[0]
-    with (gzip.open if path.endswith(".gz") else open)(path, "rt") as f:
-        head = f.readline().strip().split(",")
-        data = np.loadtxt(f, delimiter=",", ndmin=2)
-    return {h: data[:, i] for i, h in enumerate(head)}
+        return load_run(path).series
+    return read_series(path[:-3] if path.endswith(".gz") else path)
 
 
 def compare_series(a, b, tmax, columns):
@@ -52,14 +49,13 @@ def compare_series(a, b, tmax, columns):
 
 
 def snapshot(path):
-    import h5py
-    with h5py.File(path, "r") as f:
-        order = np.argsort(f["gid"][:])
-        return (float(f.attrs["time"]), f["gid"][:][order], f["position"][:][order], f["kind"][:][order], f["free_surface"][:][order])
+    snap = read_snapshot(path)
+    order = np.argsort(snap.gid)
+    return snap.time, snap.gid[order], snap.position[order], snap.kind[order], snap.free_surface[order]
 
 
 def compare_snapshots(dir_a, dir_b, tmax):
-    names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(dir_a, "snapshots", "snap_*.h5")))
+    names = [os.path.basename(p) for p in load_run(dir_a).snapshot_files()]
     names = [n for n in names if os.path.exists(os.path.join(dir_b, "snapshots", n))]
     if not names:
         return

@@ -1306,7 +1306,7 @@ private:
       }
     }
     const double n = area / (l0 * l0);
-    if (n > 2147483647.0) {
+    if (n > kMaxFluidParticles) {
       const Fields f = open_map(top.get("resolution"), top.owner, "resolution", kResolution);
       err(f.get("l0") ? f.get("l0") : top.owner, "resolution.l0",
           "about " + fmt(n) + " fluid particles at l0 = " + fmt(l0) + " (bounding boxes of the fluid): more than the 2^31 - 1 rows PETSc's 32-bit indices allow");

@@ -189,7 +189,7 @@ bool expand_flume(CaseSpec &s, std::string *why)
     double zlo = z0;
     for (const auto &p : prof) zlo = std::min(zlo, p[1]);
     const double n = (x_end - x0) * (h0 - zlo) / (l0 * l0);
-    if (!(n <= 2147483647.0)) {
+    if (!(n <= kMaxFluidParticles)) {
       *why = "about " + f2s(n) + " fluid particles at resolution.l0 = " + f2s(l0) + " (the water's bounding box): more than the 2^31 - 1 rows PETSc's 32-bit indices allow";
       return false;
     }

@@ -227,7 +227,8 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec)
         // the lattice points beyond it sample that area without bias at any wall angle. (A 0.75 l0
         // clearance left the first layer 0.75-1.75 l0 from a sloping wall, a mean gap of l0/4
         // that the density term kept trying to close: a 9 cm/s current in still water over the
-        // beach; docs/seawall.md section 7.) Walls along the lattice keep their first row at l0.
+        // beach; docs/seawall.md section 7.) A wall along the lattice keeps its first row wherever
+        // the lattice puts it beyond l0/2 (at l0 when the lattice is aligned with the wall).
         bool clear = true;
         for (const auto &s : segs)
           if (distance_to_segment(s, px, py) <= (0.5 + 1e-9) * l0) clear = false;

@@ -28,4 +28,8 @@ double shoreline_x(const std::vector<Point> &profile, double level, double x_fro
 /// s.resolution.l0. False with a message if the flume leaves no water or the wave does not fit.
 bool expand_flume(CaseSpec &s, std::string *why);
 
+/// The most fluid particles a case may have: PETSc here indexes with 32-bit integers, so the PPE
+/// cannot have more rows. The loader and the flume expansion refuse beyond it.
+constexpr double kMaxFluidParticles = 2147483647.0;
+
 } // namespace cpm::casefile
