@@ -11,6 +11,7 @@ sweep:
   name: accuracy_resolution
   case: ../t3.yaml
   set:
+    time.end: 12.0
     output.snapshot_interval: 0
     output.timeseries_interval: 0.01
     output.monitor_every: 0

@@ -12,6 +12,7 @@ sweep:
   name: accuracy_solver
   case: ../t3.yaml
   set:
+    time.end: 12.0
     resolution.l0: 0.02
     time.dt: 2.0e-3
     output.snapshot_interval: 0

@@ -10,6 +10,7 @@ from pathlib import Path
 import json
 import math
 import os
+import signal
 import sys
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -494,7 +495,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             raise CLIError("sweep accuracy needs --reference RUN and --columns a,b")
         cols = _columns(args.columns)
         try:
-            rows = sw.accuracy_vs_cost(sweep, args.reference, cols, time_column=args.time_column)
+            rows = sw.accuracy_vs_cost(sweep, args.reference, cols, time_column=args.time_column, window=args.window)
         except sw.SweepError as e:
             raise CLIError(str(e))
         out = Path(args.table_dir) if args.table_dir else sweep.out
@@ -652,6 +653,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
     s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
     s.add_argument("--time-column", default="t", help="accuracy: the clock runs are aligned on (t_lab to compare paddle and direct starts)")
+    s.add_argument("--window", type=float, default=PEAK_WINDOW,
+                   help="accuracy: also the error of each column's peak averaged over this many seconds (default %(default)s; 0: none)")
     s.set_defaults(func=cmd_sweep)
     return p
 
@@ -679,6 +682,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except CLIError as e:
         print("error: %s" % e, file=sys.stderr)
         return e.code
+    except BrokenPipeError:
+        # the reader went away (`... | head`): stop quietly like a Unix filter, and keep Python's
+        # exit-time flush of stdout from raising again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
 
 
 if __name__ == "__main__":

@@ -639,13 +639,20 @@ def plot_study(rows: List[Dict[str, object]], out_dir: Path, case_key: str = "ca
     return written
 
 
-def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_column: str = "t") -> List[Dict[str, object]]:
+def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_column: str = "t",
+                     window: Optional[float] = None) -> List[Dict[str, object]]:
     """Each completed run against the reference run: per column the relative L2 difference of the
-    time series (the run interpolated onto the reference's times, over their common span) and the
-    relative difference of the peak; with the run's wall time and core-hours."""
+    time series (the run interpolated onto the reference's times, over their common span), the
+    relative difference of the peak and, for window > 0, of the peak of the `window`-second moving
+    average (an impact spike is run-to-run noise, its windowed peak is not: docs/accuracy-vs-cost.md);
+    with the run's cost: particle-steps (independent of the machine's load), wall time and
+    core-hours."""
     import numpy as np
 
     from .run import load_run
+    from .seawall import PEAK_WINDOW, windowed_peak
+
+    window = PEAK_WINDOW if window is None else window
 
     names = [r.name for r in sweep.runs]
     if reference not in names:
@@ -664,13 +671,17 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
         run = load_run(str(sweep.run_dir(r)))
         s = run.summary
         wall = s.get("wall_time_total_s", s.get("wall_time_s", 0.0))
+        particles = sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy"))
         row: Dict[str, object] = {"run": r.name, **r.values, "state": state, "l0": s.get("l0"), "steps": s.get("steps"),
-                                  "particles": sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy")),
+                                  "particles": particles, "particle_steps": particles * int(s.get("steps") or 0),
                                   "wall_s": wall, "core_hours": wall * s.get("ranks", 1) / 3600.0}
         t = run.series.get(time_column)
+        wkey = ".peak%gms_err" % (1000.0 * window)
         for c in columns:
             if t is None or c not in run.series:
                 row[c + ".rel_l2"] = row[c + ".peak_err"] = None
+                if window > 0:
+                    row[c + wkey] = None
                 continue
             inside = (tr >= t[0]) & (tr <= t[-1])
             a = ref.series[c][inside]
@@ -679,6 +690,9 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
             row[c + ".rel_l2"] = float(np.linalg.norm(a - b)) / na if na > 0 else float("nan")
             pa = float(np.max(ref.series[c]))
             row[c + ".peak_err"] = (float(np.max(run.series[c])) - pa) / abs(pa) if pa != 0 else float("nan")
+            if window > 0:
+                wa = windowed_peak(tr, ref.series[c], window)
+                row[c + wkey] = (windowed_peak(t, run.series[c], window) - wa) / abs(wa) if wa != 0 else float("nan")
         rows.append(row)
     return rows
 

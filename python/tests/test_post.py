@@ -430,6 +430,18 @@ def test_python_dash_m(run_dir):
     assert bad.returncode == 2 and "not found" in bad.stderr
 
 
+def test_output_into_a_closed_pipe_stops_quietly():
+    # `cpmflume sweep list ... | head -1`: the 40-run table outlives its reader
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(os.path.abspath(cli.__file__))))
+    sweep = os.path.join(os.path.dirname(__file__), "..", "..", "cases", "sweeps", "paper_section4.yaml")
+    p = subprocess.Popen([sys.executable, "-m", "cpmflume", "sweep", "list", sweep], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, env=env)
+    assert p.stdout.readline().startswith(b"run ")
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait() == 128 + 13 and "Traceback" not in err, err
+
+
 # ----------------------------------------------------------------------------------------------
 # seawall
 

@@ -78,6 +78,17 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     acc = {r["run"]: r for r in csv.DictReader(open(out / "table.csv"))}
     assert float(acc[ref]["volume.volume.rel_l2"]) == 0.0
     assert float(acc["l0-0.04_ppe_ksp_rtol-1e-08"]["volume.volume.rel_l2"]) > 0
+    # the cost in particle-steps, and the error of the 50 ms windowed peak, from the runs' own series
+    from cpmflume.run import load_run
+    from cpmflume.seawall import windowed_peak
+
+    other = "l0-0.04_ppe_ksp_rtol-1e-08"
+    s_other = summary(out / "runs" / other)
+    assert int(acc[other]["particle_steps"]) == int(acc[other]["particles"]) * s_other["steps"] > 0
+    assert float(acc[ref]["volume.volume.peak50ms_err"]) == 0.0
+    a, b = load_run(str(out / "runs" / ref)).series, load_run(str(out / "runs" / other)).series
+    wa, wb = windowed_peak(a["t"], a["volume.volume"], 0.05), windowed_peak(b["t"], b["volume.volume"], 0.05)
+    assert float(acc[other]["volume.volume.peak50ms_err"]) == pytest.approx((wb - wa) / abs(wa), rel=1e-6)
     assert (out / "pareto.png").stat().st_size > 10000
     # the archive keeps the outcomes without the HDF5: the runner skips its runs, and the table and
     # the accuracy study read it as they read the sweep
