@@ -305,17 +305,20 @@ ppe::WallRowMode Integrator::wall_row_mode() const
   return {true, m_prm.r_d};
 }
 
-void Integrator::predictor(Real dt)
+PetscErrorCode Integrator::predictor(Real dt)
 {
+  PetscFunctionBeginUser;
   ParticleStore &ps = particles;
   const std::size_t n = ps.size();
+  const bool hyper = m_prm.spec.hyperviscosity > 0;
   m_us.resize(n), m_vs.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     // walls and dummies get the virtual predictor v* = v_w + g dt (method.md section 9, fix 1)
     m_us[i] = ps.u[i] + m_prm.gx * dt;
     m_vs[i] = ps.v[i] + m_prm.gy * dt;
   }
-  if (m_prm.nu <= 0) return;
+  if (m_prm.nu <= 0 && !hyper) PetscFunctionReturn(PETSC_SUCCESS);
+  if (hyper) m_lu.assign(n, NAN), m_lv.assign(n, NAN);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || m_st.order[i] != wls::order_second) continue;
     Real lu = 0, lv = 0;
@@ -324,6 +327,29 @@ void Integrator::predictor(Real dt)
       lu += m_st.lap[k] * (ps.u[j] - ps.u[i]), lv += m_st.lap[k] * (ps.v[j] - ps.v[i]);
     }
     m_us[i] += m_prm.nu * lu * dt, m_vs[i] += m_prm.nu * lv * dt;
+    if (hyper) m_lu[i] = lu, m_lv[i] = lv;
+  }
+  if (hyper) {
+    PetscCall(m_halo.update({&m_lu, &m_lv}));
+    hyperviscous_damping();
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void Integrator::hyperviscous_damping()
+{
+  // The approximate projection (L != D G) amplifies particle-scale velocity noise per step, and
+  // the density term that damps it is left out next to the free surface, so shallow water (the
+  // beach in front of a seawall, 2-5 particles deep) has nothing to stop it. A per-step
+  // -C l0^4 L(L u) damps a mode of wavelength 2 l0 about (pi^2)^2 C per step and a wave of
+  // length lambda (lambda / 2 l0)^4 times less. Particles without a Laplacian of their own
+  // (walls, dummies, the free surface) take the centre's, so the boundary layer's and the
+  // surface's real curvature is not damped through them.
+  const ParticleStore &ps = particles;
+  const Real c = m_prm.spec.hyperviscosity * std::pow(m_prm.l0, 4);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (std::isnan(m_lu[i])) continue;
+    m_us[i] -= c * m_st.laplacian_where_defined(m_nl, m_lu, i), m_vs[i] -= c * m_st.laplacian_where_defined(m_nl, m_lv, i);
   }
 }
 
@@ -607,7 +633,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(build_geometry(&ctx));
 
   PetscCall(PetscLogEventBegin(events::predictor, 0, 0, 0, 0));
-  predictor(dt);
+  PetscCall(predictor(dt));
   PetscCall(m_halo.update({&m_us, &m_vs}));
   pressure_source(dt);
   if (m_track_density) update_density();

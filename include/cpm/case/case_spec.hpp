@@ -140,6 +140,9 @@ struct NumericsSpec {
   enum class Source { divergence, density, mixed } source = Source::mixed;
   double density_weight = 0.01; ///< mixed source: weight of the density-error term
   double artificial_viscosity = 0.0; ///< added to the kinematic viscosity, m^2/s
+  /// per-step hyperviscous damping of particle-scale velocity noise: u -= C l0^4 L(L(u)) each step
+  /// with the CPM Laplacian L (docs/seawall.md section 7); dimensionless, 0: off
+  double hyperviscosity = 0.0;
   bool dry_wall_surface = true;      ///< fluid touching a dry wall particle counts as free surface
   int min_neighbors = 6;
   double rcond_min = 1.0e-6; ///< below: the 2nd-order stencil is rejected (fallback counted)

@@ -103,7 +103,8 @@ private:
   PetscErrorCode decompose(StepContext *ctx);
   PetscErrorCode build_geometry(StepContext *ctx);
   PetscErrorCode remove_escaped(StepContext &ctx);
-  void predictor(Real dt);
+  PetscErrorCode predictor(Real dt);
+  void hyperviscous_damping();
   ppe::WallRowMode wall_row_mode() const;
   void pressure_source(Real dt);
   void corrector(Real dt);
@@ -143,6 +144,7 @@ private:
   bool m_mid_step = false; ///< particles are at r*, m_x0/m_y0 hold r^k
   // per-step scratch, kept to avoid allocation
   std::vector<std::uint8_t> m_active, m_want, m_keep;
+  std::vector<Real> m_lu, m_lv; ///< CPM Laplacian of u, v (NaN where a particle has none), for the hyperviscosity
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;
   std::vector<Real> m_density;

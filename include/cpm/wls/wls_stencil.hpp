@@ -59,6 +59,18 @@ public:
     return s;
   }
 
+  /// Laplacian of f at owned particle i over the neighbours where f is defined (not NaN): a
+  /// neighbour without a value counts as equal to the centre (the hyperviscosity's second pass).
+  Real laplacian_where_defined(const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i) const noexcept
+  {
+    Real s = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const Real fj = f[nl[k]];
+      if (fj == fj) s += lap[k] * (fj - f[i]);
+    }
+    return s;
+  }
+
 private:
   std::vector<Real> m_h, m_k, m_w; ///< scratch of build(): one row (the longest) of offsets and weights
 };

@@ -180,3 +180,49 @@ TEST(Fallback, RcondMinIsTheExactOneNormConditionOfTheScaledMoments)
   st.build(x, y, nl, active, want, wls::WlsParams{wls::Weight::mps, rd, l0, 6, rcond * 1.001});
   EXPECT_NE(st.order[centre], wls::order_second);
 }
+
+TEST(Hyperviscosity, DampsParticleScaleNoiseAndLeavesWavesAlone)
+{
+  // one step of u -= C l0^4 L(L(u)) (numerics.hyperviscosity) on a lattice: a mode of wavelength
+  // 2 l0 must shrink without changing sign, a wave of 40 l0 must be left alone, as must a
+  // quadratic field (L of it is constant, so L(L) vanishes)
+  const Real l0 = 0.01, C = 3e-3;
+  Cloud c = lattice(40, l0, 0.0, false);
+  Built b = build(c, l0, 3.1);
+  const std::size_t n = c.x.size();
+  auto step = [&](const std::function<Real(Real, Real)> &u0, std::vector<Real> *u1, std::vector<Real> *u) {
+    u->resize(n), u1->resize(n);
+    for (std::size_t i = 0; i < n; ++i) (*u)[i] = u0(c.x[i], c.y[i]);
+    std::vector<Real> lu(n, NAN);
+    for (std::size_t i = 0; i < n; ++i)
+      if (b.st.order[i] == wls::order_second) lu[i] = b.st.laplacian(b.nl, *u, i);
+    for (std::size_t i = 0; i < n; ++i)
+      (*u1)[i] = (*u)[i] - (std::isnan(lu[i]) ? 0.0 : C * std::pow(l0, 4) * b.st.laplacian_where_defined(b.nl, lu, i));
+  };
+  std::vector<Real> u, u1;
+  Real shortest = 0, longest = 0, quad = 0;
+  int count = 0;
+  step([&](Real x, Real) { return std::cos(M_PI * x / l0); }, &u1, &u);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!interior(c, i, 0.1, 0.3)) continue;
+    const Real f = u1[i] / u[i];
+    EXPECT_GT(f, 0.0) << "the damping overshoots";
+    shortest = std::max(shortest, f);
+    ++count;
+  }
+  // a resolved wave sees the exact bilaplacian: u changes by -C (k l0)^4 u
+  const Real k = 2 * M_PI / (40 * l0), expect = C * std::pow(k * l0, 4);
+  step([&](Real x, Real y) { return std::sin(k * x) + 0.3 * std::cos(k * y); }, &u1, &u);
+  for (std::size_t i = 0; i < n; ++i)
+    if (interior(c, i, 0.1, 0.3)) longest = std::max(longest, std::fabs(u1[i] - u[i] + expect * u[i]) / (1.3 * expect));
+  step([&](Real x, Real y) { return 1 + 2 * x - y + 3 * x * x - x * y + 0.5 * y * y; }, &u1, &u);
+  for (std::size_t i = 0; i < n; ++i)
+    if (interior(c, i, 0.1, 0.3)) quad = std::max(quad, std::fabs(u1[i] - u[i]));
+  std::printf("one step, C = %g: 2 l0 mode kept %.4f of its amplitude; the 40 l0 wave lost %.2e of it (%.1f%% off C (k l0)^4); "
+              "quadratic changed %.2e\n", C, shortest, expect, 100 * longest, quad);
+  ASSERT_GT(count, 100);
+  EXPECT_LT(shortest, 0.99) << "particle-scale noise must lose at least 1% per step";
+  EXPECT_LT(longest, 0.05) << "a resolved wave must be damped as by the exact bilaplacian";
+  EXPECT_GT((1 - shortest) / expect, 1000.0) << "the 2 l0 mode must be damped at least 1000 times more than the 40 l0 wave";
+  EXPECT_LT(quad, 1e-9);
+}
