@@ -678,7 +678,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except SystemExit as e:  # argparse: --help (0) or a usage error (2)
         return int(e.code) if isinstance(e.code, int) else 2
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # a short output is still in the buffer: meet a closed pipe here, not at exit
+        return code
     except CLIError as e:
         print("error: %s" % e, file=sys.stderr)
         return e.code

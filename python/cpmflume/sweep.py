@@ -676,7 +676,7 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
                                   "particles": particles, "particle_steps": particles * int(s.get("steps") or 0),
                                   "wall_s": wall, "core_hours": wall * s.get("ranks", 1) / 3600.0}
         t = run.series.get(time_column)
-        wkey = ".peak%gms_err" % (1000.0 * window)
+        wkey = ".peak%sms_err" % ("%g" % (1000.0 * window)).replace(".", "p")  # 12.5 ms: peak12p5ms, as seawall's keys
         for c in columns:
             if t is None or c not in run.series:
                 row[c + ".rel_l2"] = row[c + ".peak_err"] = None

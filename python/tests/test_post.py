@@ -430,16 +430,25 @@ def test_python_dash_m(run_dir):
     assert bad.returncode == 2 and "not found" in bad.stderr
 
 
-def test_output_into_a_closed_pipe_stops_quietly():
-    # `cpmflume sweep list ... | head -1`: the 40-run table outlives its reader
+def test_output_into_a_closed_pipe_stops_quietly(tmp_path):
+    # `cpmflume ... | head -1`: the reader is gone before the output comes. The read end is closed
+    # before the child starts, so every write meets EPIPE, whatever the timing; a short output
+    # (one sweep run: one line) meets it when it leaves the buffer, a long one (40 runs) on the way
     env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(os.path.abspath(cli.__file__))))
-    sweep = os.path.join(os.path.dirname(__file__), "..", "..", "cases", "sweeps", "paper_section4.yaml")
-    p = subprocess.Popen([sys.executable, "-m", "cpmflume", "sweep", "list", sweep], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, env=env)
-    assert p.stdout.readline().startswith(b"run ")
-    p.stdout.close()
-    err = p.stderr.read().decode()
-    assert p.wait() == 128 + 13 and "Traceback" not in err, err
+    sweeps = os.path.join(os.path.dirname(__file__), "..", "..", "cases", "sweeps")
+    short = tmp_path / "one.yaml"
+    short.write_text("sweep:\n  name: one\n  case: %s\n  runs:\n    - {name: only}\n" % os.path.abspath(os.path.join(sweeps, "..", "t2.yaml")))
+    for sweep in (os.path.join(sweeps, "paper_section4.yaml"), str(short)):
+        for buffered in (True, False):
+            env.pop("PYTHONUNBUFFERED", None)
+            if not buffered:
+                env["PYTHONUNBUFFERED"] = "1"
+            r, w = os.pipe()
+            os.close(r)
+            p = subprocess.run([sys.executable, "-m", "cpmflume", "sweep", "list", sweep], stdout=w, stderr=subprocess.PIPE, env=env)
+            os.close(w)
+            err = p.stderr.decode()
+            assert p.returncode == 128 + 13 and "Traceback" not in err and "Exception ignored" not in err, (sweep, buffered, p.returncode, err)
 
 
 # ----------------------------------------------------------------------------------------------

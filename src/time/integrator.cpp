@@ -340,11 +340,12 @@ void Integrator::hyperviscous_damping()
 {
   // The approximate projection (L != D G) amplifies particle-scale velocity noise per step, and
   // the density term that damps it is left out next to the free surface, so shallow water (the
-  // beach in front of a seawall, 2-5 particles deep) has nothing to stop it. A per-step
-  // -C l0^4 L(L u) damps a mode of wavelength 2 l0 about (pi^2)^2 C per step and a wave of
-  // length lambda (lambda / 2 l0)^4 times less. Particles without a Laplacian of their own
-  // (walls, dummies, the free surface) take the centre's, so the boundary layer's and the
-  // surface's real curvature is not damped through them.
+  // beach in front of a seawall, 1-5 particles deep) has nothing to stop it. A per-step
+  // -C l0^4 L(L u) damps a resolved wave of length lambda by C (2 pi l0 / lambda)^4 per step and
+  // a mode of wavelength 2 l0 by about 4 C (the CPM Laplacian sees that mode at about a fifth of
+  // the exact eigenvalue; tests/unit/wls). Particles without a Laplacian of their own (walls,
+  // dummies, and the free surface with surface_gradient: first) take the centre's, so the
+  // boundary layer's and the surface's real curvature is not damped through them.
   const ParticleStore &ps = particles;
   const Real c = m_prm.spec.hyperviscosity * std::pow(m_prm.l0, 4);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {

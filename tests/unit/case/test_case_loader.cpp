@@ -57,6 +57,7 @@ numerics:
   source: mixed
   density_weight: 0.3
   artificial_viscosity: 1.0e-5
+  hyperviscosity: 2.5e-3
   dry_wall_surface: false
   min_neighbors: 12
   rcond_min: 1.0e-4
@@ -144,6 +145,7 @@ void expect_same(const CaseSpec &a, const CaseSpec &b) {
   EXPECT_EQ(m.source, n.source);
   EXPECT_EQ(m.density_weight, n.density_weight);
   EXPECT_EQ(m.artificial_viscosity, n.artificial_viscosity);
+  EXPECT_EQ(m.hyperviscosity, n.hyperviscosity);
   EXPECT_EQ(m.dry_wall_surface, n.dry_wall_surface);
   EXPECT_EQ(m.min_neighbors, n.min_neighbors);
   EXPECT_EQ(m.rcond_min, n.rcond_min);
