@@ -502,7 +502,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         csv_path, md_path = sw.write_tables(rows, out)
         print(md_path.read_text())
         print("wrote %s and %s" % (csv_path, md_path))
-        print("wrote %s" % sw.plot_pareto(rows, cols, out / "pareto.png", args.reference))
+        print("wrote %s" % sw.plot_pareto(rows, cols, out / "pareto.png", args.reference, cost=args.cost))
         return 0
     # table
     rows = sw.collect(sweep)
@@ -653,6 +653,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
     s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
     s.add_argument("--time-column", default="t", help="accuracy: the clock runs are aligned on (t_lab to compare paddle and direct starts)")
+    s.add_argument("--cost", default="core_hours", choices=["core_hours", "particle_steps", "ppe_iterations"],
+                   help="accuracy: the Pareto plot's cost axis (default core_hours; the counts do not depend on the machine's load)")
     s.add_argument("--window", type=float, default=PEAK_WINDOW,
                    help="accuracy: also the error of each column's peak averaged over this many seconds (default %(default)s; 0: none)")
     s.set_defaults(func=cmd_sweep)

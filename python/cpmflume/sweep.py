@@ -674,6 +674,7 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
         particles = sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy"))
         row: Dict[str, object] = {"run": r.name, **r.values, "state": state, "l0": s.get("l0"), "steps": s.get("steps"),
                                   "particles": particles, "particle_steps": particles * int(s.get("steps") or 0),
+                                  "ppe_iterations": int(round(s.get("ppe", {}).get("mean_iterations", 0) * int(s.get("steps") or 0))),
                                   "wall_s": wall, "core_hours": wall * s.get("ranks", 1) / 3600.0}
         t = run.series.get(time_column)
         wkey = ".peak%sms_err" % ("%g" % (1000.0 * window)).replace(".", "p")  # 12.5 ms: peak12p5ms, as seawall's keys
@@ -697,8 +698,12 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
     return rows
 
 
-def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path, reference: str) -> Path:
-    """Error (relative L2 against the reference) against core-hours, one panel per column."""
+#: the cost axes of plot_pareto: wall-clock core-hours, or counts that the machine's load does not change
+COSTS = {"core_hours": "core-hours", "particle_steps": "particle-steps", "ppe_iterations": "PPE iterations (all steps)"}
+
+
+def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path, reference: str, cost: str = "core_hours") -> Path:
+    """Error (relative L2 against the reference) against a cost (COSTS), one panel per column."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -709,7 +714,7 @@ def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path
     for ax, c in zip(axes[0], columns):
         import math
 
-        vals = [(float(r["core_hours"]), float(r[c + ".rel_l2"]), r["run"]) for r in done if r.get(c + ".rel_l2") is not None]
+        vals = [(float(r[cost]), float(r[c + ".rel_l2"]), r["run"]) for r in done if r.get(c + ".rel_l2") is not None]
         # a log axis cannot show an exact match (0) or an undefined error (NaN): listed instead
         pts = [v for v in vals if math.isfinite(v[1]) and v[1] > 0 and v[0] > 0]
         off = [v[2] for v in vals if v not in pts]
@@ -728,7 +733,7 @@ def plot_pareto(rows: List[Dict[str, object]], columns: Sequence[str], out: Path
             ax.legend(fontsize=8)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("core-hours")
+        ax.set_xlabel(COSTS[cost])
         ax.set_ylabel("relative L2 error of %s vs %s" % (c, reference))
         ax.grid(alpha=0.3, which="both")
     fig.tight_layout()

@@ -90,6 +90,10 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     wa, wb = windowed_peak(a["t"], a["volume.volume"], 0.05), windowed_peak(b["t"], b["volume.volume"], 0.05)
     assert float(acc[other]["volume.volume.peak50ms_err"]) == pytest.approx((wb - wa) / abs(wa), rel=1e-6)
     assert (out / "pareto.png").stat().st_size > 10000
+    assert int(acc[other]["ppe_iterations"]) == round(s_other["ppe"]["mean_iterations"] * s_other["steps"]) > 0
+    p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--reference", ref, "--columns", "volume.volume",
+                  "--cost", "ppe_iterations")
+    assert p.returncode == 0 and (out / "pareto.png").stat().st_size > 10000, p.stdout + p.stderr
     # the archive keeps the outcomes without the HDF5: the runner skips its runs, and the table and
     # the accuracy study read it as they read the sweep
     arch = tmp_path / "archive"
