@@ -4,9 +4,9 @@
 #   python3 -m cpmflume sweep run cases/sweeps/accuracy_resolution.yaml --ranks 2
 #   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_resolution.yaml --reference l0_0.005 \
 #       --columns g22.eta,p7.pdyn --time-column t_lab
-# Cost on this 2-core machine: l0 = 0.02 about 15 min, 0.01 about 1 h, 0.0075 about 2.5 h and
-# 0.005 about 4-5 h on 2 ranks; a run longer than a working session needs its checkpoint kept
-# (a stopped run continues from it).
+# The runs end at t = 12 s (the T3 overtopping is over by 10.3 s). Cost on 1 rank on session 7's
+# machine (2.5x faster than session 5-6's): l0 = 0.02 3.6 min, 0.01 30 min, 0.0075 about 75 min,
+# 0.005 about 2.5 h (2 ranks: about half); a stopped run continues from its checkpoint.
 sweep:
   name: accuracy_resolution
   case: ../t3.yaml

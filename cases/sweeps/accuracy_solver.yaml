@@ -6,7 +6,8 @@
 #       --columns g22.eta,p7.pdyn,overtopping.volume --time-column t_lab --table-dir out/acc_rtol
 #   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver.yaml --reference dt_fixed_5e-4 \
 #       --columns g22.eta,p7.pdyn,overtopping.volume --time-column t_lab --table-dir out/acc_dt
-# (each table lists every run; read the rows of its series). The base is the cases' own setting:
+# (each table lists every run; read the rows of its series). The runs end at t = 12 s (the T3
+# overtopping is over by 10.3 s): 2-4 min each on 1 rank on session 7's machine, dt_fixed_5e-4 16 min. The base is the cases' own setting:
 # rtol 1e-8, CFL-adaptive with Courant 0.2 and dt at most 2e-3 (= rtol_1e-8 = cfl_0.2).
 sweep:
   name: accuracy_solver
