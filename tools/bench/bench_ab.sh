@@ -3,7 +3,9 @@
 # same machine load (this machine is shared). Prints the medians of wall time per step, of
 # particle-steps/s per core and of each -log_view phase, and the ratio B / A.
 # Usage: tools/bench/bench_ab.sh BIN_A BIN_B [RANKS=1] [STEPS=30] [REPEATS=5] [-- extra cpm_petsc args]
-# Default case: the 50,000-particle dam break of bench_dam_break.sh.
+# Default case: the 50,000-particle dam break of bench_dam_break.sh. To compare options on one
+# build, pass the same binary twice with A_ARGS / B_ARGS, e.g.
+#   B_ARGS="-ppe_ksp_rtol 1e-4" tools/bench/bench_ab.sh build/cpm_petsc build/cpm_petsc 2 60 3
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
@@ -13,12 +15,13 @@ extra=("$@")
 [ ${#extra[@]} -eq 0 ] && extra=(-case "$here/cases/dam_break.yaml" -set resolution.l0=0.0063)
 work="$(mktemp -d)"
 echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "A = $a"; echo "B = $b"; echo "$ranks rank(s), $steps steps, $repeats repeats, args: ${extra[*]}"
+echo "A = $a ${A_ARGS:-}"; echo "B = $b ${B_ARGS:-}"; echo "$ranks rank(s), $steps steps, $repeats repeats, args: ${extra[*]}"
 for r in $(seq 1 "$repeats"); do
   for v in A B; do
-    bin="$a"; [ "$v" = B ] && bin="$b"
-    mpirun -n "$ranks" "$bin" "${extra[@]}" -out "$work/${v}_$r" -set output.snapshot_interval=0 -set output.monitor_every=0 \
-      -cpm_max_steps "$steps" > "$work/${v}_$r.log" 2>&1
+    bin="$a"; opts="${A_ARGS:-}"; [ "$v" = B ] && { bin="$b"; opts="${B_ARGS:-}"; }
+    # shellcheck disable=SC2086  # the options are meant to split into words
+    mpirun -n "$ranks" "$bin" "${extra[@]}" $opts -out "$work/${v}_$r" -set output.snapshot_interval=0 -set output.monitor_every=0 \
+      -cpm_max_steps "$steps" > "$work/${v}_$r.log" 2>&1 < /dev/null
   done
 done
 /usr/bin/python3 - "$work" "$repeats" <<'PY'

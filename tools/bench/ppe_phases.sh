@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # PPE solver study over a T2 run: checkpoints at three phases (the wave on the beach, the impact
 # on the seawall, the overtopping), then STEPS steps from each with each solver variant, REPEATS
-# times interleaved. Prints the median KSPSolve time (PCSetUp included) and the mean iterations.
+# times interleaved. Prints the median PPE solve time, PCSetUp + KSPSolve (PETSc logs the
+# preconditioner set-up outside the KSPSolve event), and the mean iterations.
 # Usage: tools/bench/ppe_phases.sh [L0=0.02] [STEPS=50] [REPEATS=3]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -56,7 +57,7 @@ work, repeats, nv = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 step0 = {ph: int(h5py.File(f"{work}/ck_{ph}/checkpoint.h5", "r")["state"].attrs["step"]) for ph in ("early", "impact", "overtopping")}
 names = [v.split("|")[0] for v in sys.argv[4:4 + nv]]
 print(f"\n{'variant':36s}" + "".join(f"{ph:>24s}" for ph in ("early", "impact", "overtopping")))
-print(f"{'':36s}" + "".join(f"{'KSPSolve s / its':>24s}" for _ in range(3)))
+print(f"{'':36s}" + "".join(f"{'PCSetUp+KSPSolve s / its':>24s}" for _ in range(3)))
 for k, name in enumerate(names):
     row = f"{name:36s}"
     for ph in ("early", "impact", "overtopping"):
@@ -68,7 +69,7 @@ for k, name in enumerate(names):
                 bad += 1
                 why = s.get("failure", "no summary")
                 continue
-            t.append(s["phases_s"]["ppe_ksp_solve"])
+            t.append(s["phases_s"]["ppe_pc_setup"] + s["phases_s"]["ppe_ksp_solve"])
             # this segment's steps only (summary.json's mean covers the whole run since t = 0)
             with open(f"{work}/v_{ph}_{k}_{r}/timeseries.csv") as fh:
                 rows = list(csv.DictReader(fh))

@@ -1,0 +1,20 @@
+# Speed/accuracy study (docs/accuracy-vs-cost.md section 2.1), the PPE tolerance at l0 = 0.01:
+# does the finding at l0 = 0.02 (no effect of -ppe_ksp_rtol down to 1e-3) hold at a finer
+# resolution? T3 on S1, dt = 1e-3 (as accuracy_resolution.yaml's l0_0.01), to t = 12 s:
+#   python3 -m cpmflume sweep run cases/sweeps/accuracy_solver_fine.yaml
+#   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver_fine.yaml --reference rtol_1e-8 \
+#       --columns g22.eta,p7.pdyn,overtopping.volume --time-column t_lab --cost ppe_iterations
+# About 20-30 min each on 1 rank on session 8's machine.
+sweep:
+  name: accuracy_solver_fine
+  case: ../t3.yaml
+  set:
+    time.end: 12.0
+    resolution.l0: 0.01
+    time.dt: 1.0e-3
+    output.snapshot_interval: 0
+    output.timeseries_interval: 0.01
+    output.monitor_every: 0
+  runs:
+    - {name: rtol_1e-4, petsc.ppe_ksp_rtol: 1.0e-4}
+    - {name: rtol_1e-8, petsc.ppe_ksp_rtol: 1.0e-8}
