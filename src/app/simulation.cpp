@@ -347,6 +347,7 @@ PetscErrorCode Simulation::restore_run_state()
   }
   m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
   m_ppe_rows_total = S.ints["ppe_rows_total"], m_ppe_resized = S.ints["ppe_resized"], m_ppe_reused = S.ints["ppe_reused"], m_ppe_fallbacks = S.ints["ppe_reuse_fallbacks"];
+  m_ppe_pmat_fallbacks = S.ints.count("ppe_pmat_fallbacks") ? S.ints["ppe_pmat_fallbacks"] : 0;
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
   m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
@@ -443,6 +444,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
   S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;
+  S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks;
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
   S.ints["dry_contact"] = m_dry_contact, S.ints["rebalances"] = ctx.rebalances;
   S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;
@@ -582,6 +584,7 @@ PetscErrorCode Simulation::run()
     m_ppe_its_total += m_ctx.ppe.iterations;
     m_ppe_its_max = std::max<long long>(m_ppe_its_max, m_ctx.ppe.iterations);
     m_ppe_rows_total += m_ctx.ppe.rows_global, m_ppe_resized += m_ctx.ppe.resized, m_ppe_reused += m_ctx.ppe.reused, m_ppe_fallbacks += m_ctx.ppe.reuse_fallback;
+    m_ppe_pmat_fallbacks += m_ctx.ppe.pmat_fallback;
     m_migrated += m_ctx.n_moved;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
     m_dry_contact += m_ctx.dry_contact;
@@ -770,7 +773,8 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0)
-     << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks << "},\n";
+     << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks
+     << ", \"pmat_fallbacks\": " << m_ppe_pmat_fallbacks << "},\n";
   js << "  \"phases_s\": {" << phases << "},\n";
   js << "  \"communication_per_step\": {" << comm << "},\n";
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";

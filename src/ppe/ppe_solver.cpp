@@ -12,6 +12,7 @@ PpeSolver::~PpeSolver()
 {
   // Destruction is collective: every rank owns one solver and destroys it in the same scope.
   if (m_A) (void)MatDestroy(&m_A);
+  if (m_P) (void)MatDestroy(&m_P);
   if (m_b) (void)VecDestroy(&m_b);
   if (m_x) (void)VecDestroy(&m_x);
   if (m_ksp) (void)KSPDestroy(&m_ksp);
@@ -55,9 +56,12 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
                             nullptr));
   PetscCall(PetscOptionsReal("-pc_reuse_growth", "set up anew when the iterations exceed this factor times those of the set-up step", "PpeSolver::solve",
                              m_reuse_growth, &m_reuse_growth, nullptr));
+  PetscCall(PetscOptionsReal("-pc_drop_tol", "precondition with the PPE matrix less its off-diagonals below this fraction of the row's largest (0: none dropped)",
+                             "PpeSolver::assemble", m_drop_tol, &m_drop_tol, nullptr));
   PetscOptionsEnd();
   PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
   PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
+  PetscCheck(m_drop_tol >= 0 && m_drop_tol < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_drop_tol must be in [0, 1), got %g", (double)m_drop_tol);
   PetscCall(create_ksp());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -116,6 +120,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   if (m_A) {
     PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
     PetscCall(MatDestroy(&m_A));
+    if (m_P) PetscCall(MatDestroy(&m_P));
   }
   m_di.assign(1, 0), m_oi.assign(1, 0);
   m_dj.clear(), m_da.clear(), m_oj.clear(), m_oa.clear();
@@ -190,6 +195,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     }
     m_resized = any != 0;
   }
+  if (m_drop_tol > 0) PetscCall(build_preconditioning_matrix()); // before m_A: PETSc rewrites m_oj
   PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),
                                            m_oi.data(), m_oj.data(), m_oa.data(), &m_A));
   PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
@@ -201,6 +207,41 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   std::copy(m_rhs.begin(), m_rhs.end(), b);
   PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::build_preconditioning_matrix()
+{
+  PetscFunctionBeginUser;
+  m_pdi.assign(1, 0), m_poi.assign(1, 0);
+  m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
+  for (PetscInt r = 0; r < m_n_local; ++r) {
+    PetscScalar big = 0, lumped = 0;
+    PetscInt diag_at = -1;
+    for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q)
+      if (m_dj[q] != r) big = std::max(big, std::fabs(m_da[q]));
+    for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) big = std::max(big, std::fabs(m_oa[q]));
+    const PetscScalar cut = m_drop_tol * big;
+    for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q) {
+      if (m_dj[q] == r) diag_at = (PetscInt)m_pdj.size();
+      else if (std::fabs(m_da[q]) < cut) {
+        lumped += m_da[q];
+        continue;
+      }
+      m_pdj.push_back(m_dj[q]), m_pda.push_back(m_da[q]);
+    }
+    for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) {
+      if (std::fabs(m_oa[q]) < cut) {
+        lumped += m_oa[q];
+        continue;
+      }
+      m_poj.push_back(m_oj[q]), m_poa.push_back(m_oa[q]);
+    }
+    if (diag_at >= 0) m_pda[diag_at] += lumped;
+    m_pdi.push_back((PetscInt)m_pdj.size()), m_poi.push_back((PetscInt)m_poj.size());
+  }
+  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pdi.data(), m_pdj.data(), m_pda.data(),
+                                           m_poi.data(), m_poj.data(), m_poa.data(), &m_P));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -220,28 +261,27 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::ppe_solve, 0, 0, 0, 0));
   PetscCall(load_guess(ps));
-  PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
+  PetscCall(KSPSetOperators(m_ksp, m_A, m_P ? m_P : m_A));
   // the same decision on every rank: m_resized and the iteration counts are global
   bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
   PetscCall(KSPSetReusePreconditioner(m_ksp, reuse ? PETSC_TRUE : PETSC_FALSE));
-  stats->reuse_fallback = false;
+  stats->reuse_fallback = false, stats->pmat_fallback = false;
   PetscInt max_it;
   PetscBool error_if;
   PetscCall(KSPGetTolerances(m_ksp, nullptr, nullptr, nullptr, &max_it));
   PetscCall(KSPGetErrorIfNotConverged(m_ksp, &error_if));
+  // a failure with a reused or a sparsified preconditioner is retried below, not an error yet
+  const bool guarded = reuse || m_P;
+  if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, PETSC_FALSE));
   if (reuse) {
     // an old hierarchy may serve the new matrix badly: cap its iterations at what a fresh set-up
     // is expected to need times the growth factor, then fall back to a fresh one
     PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, std::min(max_it, (PetscInt)std::ceil(m_reuse_growth * m_setup_its))));
-    PetscCall(KSPSetErrorIfNotConverged(m_ksp, PETSC_FALSE));
   }
   PetscCall(KSPSolve(m_ksp, m_b, m_x));
   PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
-  if (reuse) {
-    PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
-    PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
-  }
-  PetscInt wasted = 0; // iterations of a reused preconditioner that was given up
+  if (reuse) PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
+  PetscInt wasted = 0; // iterations of attempts that were given up
   if (reuse && stats->reason < 0) {
     PetscCall(KSPGetIterationNumber(m_ksp, &wasted));
     stats->reuse_fallback = true;
@@ -250,10 +290,26 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     PetscCall(load_guess(ps));
     reuse = false;
     PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
-    PetscCall(KSPSetOperators(m_ksp, m_A, m_A)); // marks the operator changed, so PCSetUp runs
+    if (!m_P) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
+    PetscCall(KSPSetOperators(m_ksp, m_A, m_P ? m_P : m_A)); // marks the operator changed, so PCSetUp runs
     PetscCall(KSPSolve(m_ksp, m_b, m_x));
     PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
   }
+  if (m_P && stats->reason < 0) {
+    PetscInt its;
+    PetscCall(KSPGetIterationNumber(m_ksp, &its));
+    wasted += its, stats->pmat_fallback = true;
+    // the dropped couplings mattered for this system: precondition with the whole matrix
+    PetscCall(PetscInfo(m_ksp, "PPE preconditioned by the sparsified matrix: %s; solve again with the whole matrix\n", KSPConvergedReasons[stats->reason]));
+    PetscCall(load_guess(ps));
+    reuse = false;
+    PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
+    PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
+    PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
+    PetscCall(KSPSolve(m_ksp, m_b, m_x));
+    PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+  }
+  if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
   PetscCall(KSPGetIterationNumber(m_ksp, &stats->iterations));
   stats->iterations += wasted;
   stats->reused = reuse;

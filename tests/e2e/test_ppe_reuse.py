@@ -1,6 +1,8 @@
-"""Preconditioner reuse across steps (-ppe_pc_reuse_max, issue 6): an earlier step's AMG
-hierarchy serves while the unknowns keep their number; the answers stay those of the converged
-solve (same rtol), and a worn-out hierarchy is replaced within the step, never a failure."""
+"""The PPE's preconditioner options (issue 6). Reuse across steps (-ppe_pc_reuse_max): an
+earlier step's AMG hierarchy serves while the unknowns keep their number. The sparsified
+preconditioning matrix (-ppe_pc_drop_tol, on by default): the AMG is set up on the PPE matrix
+less its weak couplings. Either way the answers stay those of the converged solve (same rtol),
+and a preconditioner that fails is replaced within the step, never a failure of the run."""
 import json
 
 import numpy as np
@@ -45,3 +47,35 @@ def test_other_preconditioners_run_through_changes_of_size(tmp_path):
     s = json.loads((tmp_path / "gamg" / "summary.json").read_text())
     assert s["status"] == "completed" and s["ppe"]["resized_steps"] >= 3, s["ppe"]
     assert s["provenance"]["ppe_pc_type"] == "gamg"
+
+
+def _agree(a, b, rel_p):
+    """The sensors' absolute pressures agree to rel_p of the largest, the surface to 1e-6 m."""
+    scale = max(np.abs(a[col]).max() for col in a if col.endswith(".p"))
+    for col in a:
+        if col.endswith(".p"):
+            assert np.abs(a[col] - b[col]).max() < rel_p * scale, col
+    for col in ("paddle.x", "g1.eta", "volume.volume"):
+        if col in a:
+            assert np.abs(a[col] - b[col]).max() < 1e-6, col
+
+
+def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
+    run_case("t2", tmp_path / "whole", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0"])
+    run_case("t2", tmp_path / "sparse", ranks=2, sets=SETS)  # the default, 0.3
+    # nearly everything dropped and too few iterations allowed for it: every step's first solve
+    # fails and is redone with the whole matrix, which converges within the same limit
+    run_case("t2", tmp_path / "fallback", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0.99", "-ppe_ksp_max_it", "16"])
+    whole, sparse, fallback = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("whole", "sparse", "fallback"))
+    for s in (whole, sparse, fallback):
+        assert s["status"] == "completed" and s["steps"] == whole["steps"], s["status"]
+    assert whole["ppe"]["pmat_fallbacks"] == 0 and sparse["ppe"]["pmat_fallbacks"] == 0
+    assert fallback["ppe"]["pmat_fallbacks"] > 0.5 * fallback["steps"], fallback["ppe"]
+    a, b, c = (load_run(str(tmp_path / n)).series for n in ("whole", "sparse", "fallback"))
+    # all stop at rtol 1e-8 of their own preconditioned residual (measured: 1e-9 of the largest
+    # sensor pressure between whole and sparse). In the fall-back run the steps whose first
+    # attempt did converge were preconditioned by little more than the diagonal, and rtol on that
+    # preconditioned residual bounds the error only up to the condition number of the PPE (about
+    # 1e4 here): 5e-6 measured, so 1e-4 still tells a converged answer from a wrong one
+    _agree(a, b, 1e-6)
+    _agree(a, c, 1e-4)

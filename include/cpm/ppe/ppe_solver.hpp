@@ -27,6 +27,7 @@ struct SolveStats {
   PetscInt rows_global = 0;
   bool reused = false;  ///< the preconditioner of an earlier step was used
   bool reuse_fallback = false; ///< a reused preconditioner ran out of iterations and was set up anew
+  bool pmat_fallback = false;  ///< the sparsified preconditioning matrix failed; solved again with the whole matrix
   bool resized = false; ///< the unknowns changed in number on some rank since the last step (KSP reset)
 };
 
@@ -58,6 +59,7 @@ public:
   PetscErrorCode apply(const particles::ParticleStore &ps, const std::vector<Real> &field, std::vector<Real> &result);
   KSP ksp() const { return m_ksp; }
   Mat matrix() const { return m_A; }
+  Mat preconditioning_matrix() const { return m_P ? m_P : m_A; } ///< what the preconditioner is built from
   PetscInt n_local() const { return m_n_local; }
 
 private:
@@ -74,6 +76,16 @@ private:
   // number, at most N steps, and until the iterations exceed F times those of the set-up step.
   PetscInt m_reuse_max = 0, m_reused = 0, m_setup_its = 0;
   PetscReal m_reuse_growth = 1.5;
+  // The preconditioner's own matrix (-ppe_pc_drop_tol T > 0): the PPE matrix without the
+  // off-diagonal entries below T times the row's largest, their sum lumped into the diagonal so
+  // that the row sums stay; the AMG set-up then works on a sparser graph. 0: the PPE matrix.
+  // At 0.3 an interior row keeps its 8 nearest neighbours of about 28 (the WLS weights fall
+  // steeply with distance): PCSetUp -30..-45%, the answer the same to rtol (docs/performance.md).
+  PetscReal m_drop_tol = 0.3;
+  Mat m_P = nullptr;
+  std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;
+  std::vector<PetscScalar> m_pda, m_poa;
+  PetscErrorCode build_preconditioning_matrix();
   // The matrix's own storage: the local ("diagonal") block with local columns and the
   // off-process block with global ones, handed to PETSc without a copy, so they must outlive
   // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).

@@ -134,3 +134,59 @@ TEST(Ppe, HydrostaticSolveFromRest)
   PetscPrintf(PETSC_COMM_WORLD, "hydrostatic first-step pressure error (jittered +-0.1 l0): %.3e\n", rel);
   EXPECT_LT(rel, 0.01);
 }
+
+namespace {
+/// Row sums and stored entries of the matrix the preconditioner is built from, after one assembly
+/// of the jittered tank with -ppe_pc_drop_tol set to `tol`.
+PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vector<Real> &row_sums, PetscLogDouble *nz, PetscLogDouble *nz_whole)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_drop_tol", tol));
+  time::Integrator integ;
+  PetscCall(make(PETSC_COMM_WORLD, integ, spec));
+  auto &ps = integ.particles;
+  std::vector<Real> src(ps.n_owned, 1.0), inv(ps.n_owned, 1e-3);
+  auto &ppe = integ.ppe_solver();
+  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
+  Mat P = ppe.preconditioning_matrix();
+  Vec one, out;
+  PetscCall(MatCreateVecs(P, &one, &out));
+  PetscCall(VecSet(one, 1.0));
+  PetscCall(MatMult(P, one, out));
+  const PetscScalar *o;
+  PetscInt n;
+  PetscCall(VecGetLocalSize(out, &n));
+  PetscCall(VecGetArrayRead(out, &o));
+  row_sums.assign(o, o + n);
+  PetscCall(VecRestoreArrayRead(out, &o));
+  MatInfo info;
+  PetscCall(MatGetInfo(P, MAT_GLOBAL_SUM, &info));
+  *nz = info.nz_used;
+  PetscCall(MatGetInfo(ppe.matrix(), MAT_GLOBAL_SUM, &info));
+  *nz_whole = info.nz_used;
+  PetscCall(VecDestroy(&one));
+  PetscCall(VecDestroy(&out));
+  PetscCall(PetscOptionsClearValue(nullptr, "-ppe_pc_drop_tol"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+} // namespace
+
+TEST(Ppe, SparsifiedPreconditioningMatrixKeepsTheRowSums)
+{
+  // the AMG is set up on the PPE matrix less its weak couplings, lumped into the diagonal: the
+  // row sums (the matrix acting on a constant) must be the whole matrix's, with far fewer entries
+  const auto spec = tank_case();
+  std::vector<Real> whole, sparse;
+  PetscLogDouble nz0, nz0_whole, nz, nz_whole;
+  ASSERT_EQ(pmat_of(spec, "0", whole, &nz0, &nz0_whole), PETSC_SUCCESS);
+  ASSERT_EQ(pmat_of(spec, "0.3", sparse, &nz, &nz_whole), PETSC_SUCCESS);
+  EXPECT_EQ(nz0, nz0_whole) << "drop tolerance 0: the preconditioner sees the PPE matrix itself";
+  EXPECT_EQ(nz_whole, nz0_whole) << "the PPE matrix does not depend on the drop tolerance";
+  PetscPrintf(PETSC_COMM_WORLD, "entries: whole %.0f, sparsified at 0.3 %.0f (%.2f)\n", nz_whole, nz, nz / nz_whole);
+  EXPECT_LT(nz, 0.5 * nz_whole);
+  EXPECT_GT(nz, 0.2 * nz_whole) << "the nearest neighbours stay";
+  ASSERT_EQ(whole.size(), sparse.size());
+  Real scale = 0;
+  for (Real v : whole) scale = std::max(scale, std::fabs(v));
+  for (std::size_t r = 0; r < whole.size(); ++r) EXPECT_NEAR(sparse[r], whole[r], 1e-12 * std::max(scale, 1.0)) << "row " << r;
+}
