@@ -124,6 +124,8 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   }
   m_di.assign(1, 0), m_oi.assign(1, 0);
   m_dj.clear(), m_da.clear(), m_oj.clear(), m_oa.clear();
+  m_pdi.assign(1, 0), m_poi.assign(1, 0);
+  m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
   m_rhs.assign(m_n_local, 0.0);
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   PetscInt r = 0;
@@ -182,6 +184,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
       else J.push_back(key), A.push_back(m_rowbuf[q].second);
     }
     m_di.push_back((PetscInt)m_dj.size()), m_oi.push_back((PetscInt)m_oj.size());
+    if (m_drop_tol > 0) append_preconditioning_row(r); // while the row is still in cache
     m_rhs[r++] = rhs;
   }
   if (old_local >= 0) {
@@ -195,7 +198,9 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     }
     m_resized = any != 0;
   }
-  if (m_drop_tol > 0) PetscCall(build_preconditioning_matrix()); // before m_A: PETSc rewrites m_oj
+  if (m_drop_tol > 0)
+    PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pdi.data(), m_pdj.data(), m_pda.data(),
+                                             m_poi.data(), m_poj.data(), m_poa.data(), &m_P));
   PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),
                                            m_oi.data(), m_oj.data(), m_oa.data(), &m_A));
   PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
@@ -210,39 +215,31 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PpeSolver::build_preconditioning_matrix()
+void PpeSolver::append_preconditioning_row(PetscInt r)
 {
-  PetscFunctionBeginUser;
-  m_pdi.assign(1, 0), m_poi.assign(1, 0);
-  m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
-  for (PetscInt r = 0; r < m_n_local; ++r) {
-    PetscScalar big = 0, lumped = 0;
-    PetscInt diag_at = -1;
-    for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q)
-      if (m_dj[q] != r) big = std::max(big, std::fabs(m_da[q]));
-    for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) big = std::max(big, std::fabs(m_oa[q]));
-    const PetscScalar cut = m_drop_tol * big;
-    for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q) {
-      if (m_dj[q] == r) diag_at = (PetscInt)m_pdj.size();
-      else if (std::fabs(m_da[q]) < cut) {
-        lumped += m_da[q];
-        continue;
-      }
-      m_pdj.push_back(m_dj[q]), m_pda.push_back(m_da[q]);
+  PetscScalar big = 0, lumped = 0;
+  for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q)
+    if (m_dj[q] != r) big = std::max(big, std::fabs(m_da[q]));
+  for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) big = std::max(big, std::fabs(m_oa[q]));
+  const PetscScalar cut = m_drop_tol * big;
+  std::size_t diag_at = 0;
+  for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q) {
+    if (m_dj[q] == r) diag_at = m_pdj.size();
+    else if (std::fabs(m_da[q]) < cut) {
+      lumped += m_da[q];
+      continue;
     }
-    for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) {
-      if (std::fabs(m_oa[q]) < cut) {
-        lumped += m_oa[q];
-        continue;
-      }
-      m_poj.push_back(m_oj[q]), m_poa.push_back(m_oa[q]);
-    }
-    if (diag_at >= 0) m_pda[diag_at] += lumped;
-    m_pdi.push_back((PetscInt)m_pdj.size()), m_poi.push_back((PetscInt)m_poj.size());
+    m_pdj.push_back(m_dj[q]), m_pda.push_back(m_da[q]);
   }
-  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pdi.data(), m_pdj.data(), m_pda.data(),
-                                           m_poi.data(), m_poj.data(), m_poa.data(), &m_P));
-  PetscFunctionReturn(PETSC_SUCCESS);
+  for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) {
+    if (std::fabs(m_oa[q]) < cut) {
+      lumped += m_oa[q];
+      continue;
+    }
+    m_poj.push_back(m_oj[q]), m_poa.push_back(m_oa[q]);
+  }
+  m_pda[diag_at] += lumped; // every row has its diagonal
+  m_pdi.push_back((PetscInt)m_pdj.size()), m_poi.push_back((PetscInt)m_poj.size());
 }
 
 PetscErrorCode PpeSolver::load_guess(const particles::ParticleStore &ps)

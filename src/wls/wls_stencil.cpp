@@ -66,8 +66,12 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
   using Vec5 = Eigen::Matrix<Real, 5, 1>;
   using Mat5 = Eigen::Matrix<Real, 5, 5>;
   const std::size_t n = nl.offsets().size() - 1;
-  gx.assign(nl.size(), 0.0), gy.assign(nl.size(), 0.0), lap.assign(nl.size(), 0.0);
+  // every entry is written below, row by row (zero where unused): no separate clearing pass
+  gx.resize(nl.size()), gy.resize(nl.size()), lap.resize(nl.size());
   order.assign(n, order_none);
+  const auto clear_row = [&](std::size_t i) {
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) gx[k] = gy[k] = lap[k] = 0.0;
+  };
   n_second = n_first = n_none = 0;
   const Real inv = 1.0 / prm.l0, rd = prm.radius;
   // scaled offsets and weights of one particle's entries, computed once and shared by the fits
@@ -77,7 +81,10 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
   for (std::size_t i = 0; i < n; ++i) longest = std::max(longest, nl.end(i) - nl.begin(i));
   if (m_h.size() < longest) m_h.resize(longest), m_k.resize(longest), m_w.resize(longest);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!want[i]) continue;
+    if (!want[i]) {
+      clear_row(i);
+      continue;
+    }
     const std::size_t b = nl.begin(i); // the scratch arrays start at the row's first entry
     const bool first_only = want[i] == 2;
     Mat5 M = Mat5::Zero();
@@ -106,7 +113,10 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
       const Vec5 cx = C.col(0), cy = C.col(1), cl = C.col(2) + C.col(4);
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
         const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
-        if (w <= 0) continue;
+        if (w <= 0) {
+          gx[k] = gy[k] = lap[k] = 0.0;
+          continue;
+        }
         const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
         const Real w2 = w * w;
         gx[k] = w2 * cx.dot(P) * inv, gy[k] = w2 * cy.dot(P) * inv, lap[k] = w2 * cl.dot(P) * inv * inv;
@@ -125,7 +135,11 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     if (tr > 0 && det > 1e-3 * tr * tr) {
       const Eigen::Matrix<Real, 2, 2> C1 = M1.inverse();
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-        if (!active[k]) continue;
+        lap[k] = 0.0;
+        if (!active[k]) {
+          gx[k] = gy[k] = 0.0;
+          continue;
+        }
         const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
         gx[k] = w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv;
         gy[k] = w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv;
@@ -133,6 +147,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
       order[i] = order_first;
       if (!first_only) ++n_first;
     } else {
+      clear_row(i);
       ++n_none;
     }
   }

@@ -85,7 +85,7 @@ private:
   Mat m_P = nullptr;
   std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;
   std::vector<PetscScalar> m_pda, m_poa;
-  PetscErrorCode build_preconditioning_matrix();
+  void append_preconditioning_row(PetscInt r); ///< row r of m_P from row r of the PPE matrix
   // The matrix's own storage: the local ("diagonal") block with local columns and the
   // off-process block with global ones, handed to PETSc without a copy, so they must outlive
   // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).
