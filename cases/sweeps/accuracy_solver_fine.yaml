@@ -1,10 +1,14 @@
 # Speed/accuracy study (docs/accuracy-vs-cost.md section 2.1), the PPE tolerance at l0 = 0.01:
 # does the finding at l0 = 0.02 (no effect of -ppe_ksp_rtol down to 1e-3) hold at a finer
-# resolution? T3 on S1, dt = 1e-3 (as accuracy_resolution.yaml's l0_0.01), to t = 12 s:
-#   python3 -m cpmflume sweep run cases/sweeps/accuracy_solver_fine.yaml
-#   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver_fine.yaml --reference rtol_1e-8 \
+# resolution? T3 on S1, dt = 1e-3 (as accuracy_resolution.yaml's l0_0.01), to t = 12 s. Session 8
+# ran rtol_1e-4 only and measured it against accuracy_resolution's l0_0.01, which is this sweep's
+# rtol_1e-8 but for the BoomerAMG defaults of its time (Falgout, classical interpolation, the whole
+# matrix; the answer is the converged one at the same rtol either way):
+#   python3 -m cpmflume sweep run cases/sweeps/accuracy_solver_fine.yaml --only rtol_1e-4
+#   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver_fine.yaml \
+#       --reference docs/data/accuracy/resolution/runs/l0_0.01 \
 #       --columns g22.eta,p7.pdyn,overtopping.volume --time-column t_lab --cost ppe_iterations
-# About 20-30 min each on 1 rank on session 8's machine.
+# About 25 min a run on 1 rank on session 8's machine.
 sweep:
   name: accuracy_solver_fine
   case: ../t3.yaml

@@ -650,7 +650,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plots", action="store_true", help="table: the paper's section 4 figures (waves x sections)")
     s.add_argument("--case-key", default="case", help="table --plots: the key whose values are the waves (default: case)")
     s.add_argument("--section-key", default="seawall.slope", help="table --plots: the key whose values are the sections (default: seawall.slope)")
-    s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest)")
+    s.add_argument("--reference", help="accuracy: the run the others are measured against (e.g. the finest), by name or as a run directory")
     s.add_argument("--columns", help="accuracy: comma-separated time series columns, e.g. g22.eta,p7.pdyn")
     s.add_argument("--time-column", default="t", help="accuracy: the clock runs are aligned on (t_lab to compare paddle and direct starts)")
     s.add_argument("--cost", default="core_hours", choices=["core_hours", "particle_steps", "ppe_iterations"],

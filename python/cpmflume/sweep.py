@@ -646,7 +646,8 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
     relative difference of the peak and, for window > 0, of the peak of the `window`-second moving
     average (an impact spike is run-to-run noise, its windowed peak is not: docs/accuracy-vs-cost.md);
     with the run's cost: particle-steps (independent of the machine's load), wall time and
-    core-hours."""
+    core-hours. The reference is a run of the sweep, or the directory of a finished run elsewhere
+    (another sweep's run with the same case and settings but for the one choice studied)."""
     import numpy as np
 
     from .run import load_run
@@ -655,9 +656,13 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
     window = PEAK_WINDOW if window is None else window
 
     names = [r.name for r in sweep.runs]
-    if reference not in names:
-        raise SweepError("%s: no run named '%s' (runs: %s)" % (sweep.path, reference, ", ".join(names)))
-    ref = load_run(str(sweep.run_dir(sweep.runs[names.index(reference)])))
+    if reference in names:
+        ref = load_run(str(sweep.run_dir(sweep.runs[names.index(reference)])))
+    elif (Path(reference) / "summary.json").is_file():
+        ref = load_run(reference)
+    else:
+        raise SweepError("%s: the reference '%s' is neither a run of the sweep (runs: %s) nor a run directory with a summary.json"
+                         % (sweep.path, reference, ", ".join(names)))
     missing = [c for c in list(columns) + [time_column] if c not in ref.series]
     if missing:
         raise SweepError("reference run %s has no column %s" % (reference, ", ".join(missing)))

@@ -108,6 +108,15 @@ def test_local_runner_runs_resumes_and_aggregates(tmp_path):
     for name, r in acc.items():
         assert arch_acc[name]["state"] == "archived"
         assert float(arch_acc[name]["volume.volume.rel_l2"]) == pytest.approx(float(r["volume.volume.rel_l2"]), rel=1e-6, abs=1e-12)
+    # the reference may be a run directory outside the sweep (here the archived copy of the same run)
+    p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--reference", str(arch / "runs" / ref),
+                  "--columns", "volume.volume,weir.volume")
+    assert p.returncode == 0, p.stdout + p.stderr
+    by_dir = {r["run"]: r for r in csv.DictReader(open(out / "table.csv"))}
+    for name, r in acc.items():
+        assert float(by_dir[name]["volume.volume.rel_l2"]) == pytest.approx(float(r["volume.volume.rel_l2"]), rel=1e-6, abs=1e-12)
+    p = sweep_cli("accuracy", str(CASES / "sweep_tiny.yaml"), "--out", str(out), "--reference", str(tmp_path / "nowhere"), "--columns", "volume.volume")
+    assert p.returncode != 0 and "neither a run of the sweep" in p.stdout + p.stderr
 
 
 def test_a_failed_run_is_isolated_and_a_changed_run_reruns(tmp_path):
