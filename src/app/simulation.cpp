@@ -730,9 +730,10 @@ PetscErrorCode Simulation::write_summary(double wall_s)
     // records that moved instead (m_migrated is global, so rank 0 alone adds it)
     if (p.ev == events::migrate) sent[0] = m_rank == 0 ? (double)m_migrated * sizeof(particles::ParticleRecord) : 0.0, sent[1] = 0;
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sent, 2, MPI_DOUBLE, MPI_SUM, m_comm));
-    // every point-to-point message is inside one of these four (the halo updates nest in the
-    // predictor, the free surface and the regularisation events, PCSetUp in KSPSolve)
-    if (p.ev == events::migrate || p.ev == events::halo_build || p.ev == events::halo_update || p.ev == ksp_solve) {
+    // every point-to-point message PETSc sees is inside one of these five (the halo updates nest
+    // in the predictor, the free surface and the regularisation events; PETSc logs PCSetUp
+    // outside KSPSolve)
+    if (p.ev == events::migrate || p.ev == events::halo_build || p.ev == events::halo_update || p.ev == ksp_solve || p.ev == pc_setup) {
       comm << (comm.tellp() > 0 ? ", " : "") << "\"" << p.name << "\": {\"bytes\": " << num(sent[0] / seg_steps) << ", \"messages\": " << num(sent[1] / seg_steps) << "}";
       comm_total[0] += sent[0] / seg_steps, comm_total[1] += sent[1] / seg_steps;
     }

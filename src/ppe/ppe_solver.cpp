@@ -51,7 +51,7 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
     PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_down", "SOR/Jacobi"));
     PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_hypre_boomeramg_relax_type_up", "backward-SOR/Jacobi"));
   }
-  PetscOptionsBegin(comm, "ppe_", "PPE preconditioner reuse across time steps", "PpeSolver");
+  PetscOptionsBegin(comm, "ppe_", "PPE preconditioner: reuse across steps, sparsified matrix", "PpeSolver");
   PetscCall(PetscOptionsInt("-pc_reuse_max", "steps one preconditioner set-up may serve (0: set up every step)", "PpeSolver::solve", m_reuse_max, &m_reuse_max,
                             nullptr));
   PetscCall(PetscOptionsReal("-pc_reuse_growth", "set up anew when the iterations exceed this factor times those of the set-up step", "PpeSolver::solve",

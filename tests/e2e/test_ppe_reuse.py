@@ -63,7 +63,7 @@ def _agree(a, b, rel_p):
 def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
     run_case("t2", tmp_path / "whole", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0"])
     run_case("t2", tmp_path / "sparse", ranks=2, sets=SETS)  # the default, 0.3
-    # nearly everything dropped and too few iterations allowed for it: every step's first solve
+    # nearly everything dropped and too few iterations allowed for it: most steps' first solve
     # fails and is redone with the whole matrix, which converges within the same limit
     run_case("t2", tmp_path / "fallback", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0.99", "-ppe_ksp_max_it", "16"])
     whole, sparse, fallback = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("whole", "sparse", "fallback"))

@@ -3,7 +3,8 @@
 # (a case from rest, or a checkpoint, so that a mid-run state can be timed), REPEATS times,
 # interleaved variant by variant so that all see the same machine load. Prints the medians of the
 # wall time per step, particle-steps/s per core, PCSetUp, KSPSolve (PETSc logs PCSetUp outside it) and the
-# PPE iterations of the timed steps, and each variant's wall time relative to the first.
+# PPE iterations of the timed steps (the time series is written every step for that), and each
+# variant's wall time relative to the first.
 # Usage: tools/bench/options_screen.sh RANKS STEPS REPEATS START VARIANTS_FILE
 #   START: a case file (cases/t2.yaml) or a checkpoint (.../checkpoint.h5; its run directory must
 #          hold the run's timeseries.csv, as a restart reads it)
@@ -31,7 +32,7 @@ for r in $(seq 1 "$repeats"); do
     opts="${variants[$k]#*|}"
     # shellcheck disable=SC2086  # the option strings are meant to split into words
     mpirun -n "$ranks" "$exe" "${from[@]}" -out "$work/v${k}_$r" -set output.snapshot_interval=0 -set output.monitor_every=0 \
-      -cpm_max_steps $((step0 + steps)) ${CPM_ARGS:-} $opts > "$work/v${k}_$r.log" 2>&1 < /dev/null || true
+      -set output.timeseries_interval=0 -cpm_max_steps $((step0 + steps)) ${CPM_ARGS:-} $opts > "$work/v${k}_$r.log" 2>&1 < /dev/null || true
   done
 done
 /usr/bin/python3 - "$work" "$repeats" "$step0" "${variants[@]}" <<'PY'

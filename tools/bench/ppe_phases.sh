@@ -45,7 +45,7 @@ for r in $(seq 1 "$repeats"); do
       opts="${variants[$k]#*|}"
       step0=$(/usr/bin/python3 -c "import h5py; print(int(h5py.File('$work/ck_$ph/checkpoint.h5')['state'].attrs['step']))")
       # shellcheck disable=SC2086
-      mpirun -n 2 "$exe" -restart "$work/ck_$ph/checkpoint.h5" -out "$work/v_${ph}_${k}_$r" -set output.monitor_every=0 \
+      mpirun -n 2 "$exe" -restart "$work/ck_$ph/checkpoint.h5" -out "$work/v_${ph}_${k}_$r" -set output.monitor_every=0 -set output.timeseries_interval=0 \
         -cpm_max_steps $((step0 + steps)) $opts > "$work/v_${ph}_${k}_$r.log" 2>&1 || true
     done
   done

@@ -80,7 +80,8 @@ private:
   // off-diagonal entries below T times the row's largest, their sum lumped into the diagonal so
   // that the row sums stay; the AMG set-up then works on a sparser graph. 0: the PPE matrix.
   // At 0.3 an interior row keeps its 8 nearest neighbours of about 28 (the WLS weights fall
-  // steeply with distance): PCSetUp -30..-45%, the answer the same to rtol (docs/performance.md).
+  // steeply with distance): PPE time (set-up + solve) -13..-44%, the answer the same to rtol
+  // (docs/performance.md).
   PetscReal m_drop_tol = 0.3;
   Mat m_P = nullptr;
   std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;

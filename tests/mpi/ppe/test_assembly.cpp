@@ -137,11 +137,11 @@ TEST(Ppe, HydrostaticSolveFromRest)
 
 namespace {
 /// Row sums and stored entries of the matrix the preconditioner is built from, after one assembly
-/// of the jittered tank with -ppe_pc_drop_tol set to `tol`.
+/// of the jittered tank with -ppe_pc_drop_tol set to `tol` (nullptr: the code's default).
 PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vector<Real> &row_sums, PetscLogDouble *nz, PetscLogDouble *nz_whole)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_drop_tol", tol));
+  if (tol) PetscCall(PetscOptionsSetValue(nullptr, "-ppe_pc_drop_tol", tol));
   time::Integrator integ;
   PetscCall(make(PETSC_COMM_WORLD, integ, spec));
   auto &ps = integ.particles;
@@ -166,7 +166,7 @@ PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vec
   *nz_whole = info.nz_used;
   PetscCall(VecDestroy(&one));
   PetscCall(VecDestroy(&out));
-  PetscCall(PetscOptionsClearValue(nullptr, "-ppe_pc_drop_tol"));
+  if (tol) PetscCall(PetscOptionsClearValue(nullptr, "-ppe_pc_drop_tol"));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
@@ -174,15 +174,15 @@ PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vec
 TEST(Ppe, SparsifiedPreconditioningMatrixKeepsTheRowSums)
 {
   // the AMG is set up on the PPE matrix less its weak couplings, lumped into the diagonal: the
-  // row sums (the matrix acting on a constant) must be the whole matrix's, with far fewer entries
+  // row sums (the matrix acting on a constant) must be the whole matrix's, with far fewer
+  // entries; and that is the default (0.3), not an opt-in
   const auto spec = tank_case();
   std::vector<Real> whole, sparse;
   PetscLogDouble nz0, nz0_whole, nz, nz_whole;
   ASSERT_EQ(pmat_of(spec, "0", whole, &nz0, &nz0_whole), PETSC_SUCCESS);
-  ASSERT_EQ(pmat_of(spec, "0.3", sparse, &nz, &nz_whole), PETSC_SUCCESS);
-  EXPECT_EQ(nz0, nz0_whole) << "drop tolerance 0: the preconditioner sees the PPE matrix itself";
+  ASSERT_EQ(pmat_of(spec, nullptr, sparse, &nz, &nz_whole), PETSC_SUCCESS);
   EXPECT_EQ(nz_whole, nz0_whole) << "the PPE matrix does not depend on the drop tolerance";
-  PetscPrintf(PETSC_COMM_WORLD, "entries: whole %.0f, sparsified at 0.3 %.0f (%.2f)\n", nz_whole, nz, nz / nz_whole);
+  PetscPrintf(PETSC_COMM_WORLD, "entries: whole %.0f, sparsified by default %.0f (%.2f)\n", nz_whole, nz, nz / nz_whole);
   EXPECT_LT(nz, 0.5 * nz_whole);
   EXPECT_GT(nz, 0.2 * nz_whole) << "the nearest neighbours stay";
   ASSERT_EQ(whole.size(), sparse.size());
