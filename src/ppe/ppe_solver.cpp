@@ -58,10 +58,13 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
                              m_reuse_growth, &m_reuse_growth, nullptr));
   PetscCall(PetscOptionsReal("-pc_drop_tol", "precondition with the PPE matrix less its off-diagonals below this fraction of the row's largest (0: none dropped)",
                              "PpeSolver::assemble", m_drop_tol, &m_drop_tol, nullptr));
+  PetscCall(PetscOptionsInt("-pc_drop_rest", "after the sparsified preconditioner fails, precondition with the whole matrix for this many steps", "PpeSolver::solve",
+                            m_drop_rest, &m_drop_rest, nullptr));
   PetscOptionsEnd();
   PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
   PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
   PetscCheck(m_drop_tol >= 0 && m_drop_tol < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_drop_tol must be in [0, 1), got %g", (double)m_drop_tol);
+  PetscCheck(m_drop_rest >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_drop_rest must be >= 0 (steps), got %" PetscInt_FMT, m_drop_rest);
   PetscCall(create_ksp());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -127,6 +130,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   m_pdi.assign(1, 0), m_poi.assign(1, 0);
   m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
   m_rhs.assign(m_n_local, 0.0);
+  const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   PetscInt r = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -184,7 +188,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
       else J.push_back(key), A.push_back(m_rowbuf[q].second);
     }
     m_di.push_back((PetscInt)m_dj.size()), m_oi.push_back((PetscInt)m_oj.size());
-    if (m_drop_tol > 0) append_preconditioning_row(r); // while the row is still in cache
+    if (sparsify) append_preconditioning_row(r); // while the row is still in cache
     m_rhs[r++] = rhs;
   }
   if (old_local >= 0) {
@@ -198,7 +202,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     }
     m_resized = any != 0;
   }
-  if (m_drop_tol > 0)
+  if (sparsify)
     PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pdi.data(), m_pdj.data(), m_pda.data(),
                                              m_poi.data(), m_poj.data(), m_poa.data(), &m_P));
   PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),
@@ -253,6 +257,22 @@ PetscErrorCode PpeSolver::load_guess(const particles::ParticleStore &ps)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode PpeSolver::solve_again(const particles::ParticleStore &ps, Mat pmat, PetscBool error_if_not_converged, PetscInt *wasted, KSPConvergedReason *reason)
+{
+  PetscInt its;
+  PetscFunctionBeginUser;
+  // from the same guess as the failed attempt, with a preconditioner set up afresh on pmat
+  PetscCall(KSPGetIterationNumber(m_ksp, &its));
+  *wasted += its;
+  PetscCall(load_guess(ps));
+  PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
+  PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if_not_converged));
+  PetscCall(KSPSetOperators(m_ksp, m_A, pmat)); // marks the operators changed, so PCSetUp runs
+  PetscCall(KSPSolve(m_ksp, m_b, m_x));
+  PetscCall(KSPGetConvergedReason(m_ksp, reason));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
 {
   PetscFunctionBeginUser;
@@ -280,31 +300,19 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   if (reuse) PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
   PetscInt wasted = 0; // iterations of attempts that were given up
   if (reuse && stats->reason < 0) {
-    PetscCall(KSPGetIterationNumber(m_ksp, &wasted));
-    stats->reuse_fallback = true;
-    // a stale preconditioner is no reason to fail: once more with a fresh one, from the same guess
+    // a stale preconditioner is no reason to fail: once more with a fresh one
+    stats->reuse_fallback = true, reuse = false;
     PetscCall(PetscInfo(m_ksp, "PPE with a reused preconditioner: %s; set up anew and solve again\n", KSPConvergedReasons[stats->reason]));
-    PetscCall(load_guess(ps));
-    reuse = false;
-    PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
-    if (!m_P) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
-    PetscCall(KSPSetOperators(m_ksp, m_A, m_P ? m_P : m_A)); // marks the operator changed, so PCSetUp runs
-    PetscCall(KSPSolve(m_ksp, m_b, m_x));
-    PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+    PetscCall(solve_again(ps, m_P ? m_P : m_A, m_P ? PETSC_FALSE : error_if, &wasted, &stats->reason));
   }
+  if (m_rest_left > 0) --m_rest_left;
   if (m_P && stats->reason < 0) {
-    PetscInt its;
-    PetscCall(KSPGetIterationNumber(m_ksp, &its));
-    wasted += its, stats->pmat_fallback = true;
-    // the dropped couplings mattered for this system: precondition with the whole matrix
+    // the dropped couplings mattered for this system: precondition with the whole matrix, now
+    // and for the next m_drop_rest steps (the system changes little from step to step, and each
+    // failed attempt costs a solve)
+    stats->pmat_fallback = true, m_rest_left = m_drop_rest;
     PetscCall(PetscInfo(m_ksp, "PPE preconditioned by the sparsified matrix: %s; solve again with the whole matrix\n", KSPConvergedReasons[stats->reason]));
-    PetscCall(load_guess(ps));
-    reuse = false;
-    PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
-    PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
-    PetscCall(KSPSetOperators(m_ksp, m_A, m_A));
-    PetscCall(KSPSolve(m_ksp, m_b, m_x));
-    PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
+    PetscCall(solve_again(ps, m_A, error_if, &wasted, &stats->reason));
   }
   if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));
   PetscCall(KSPGetIterationNumber(m_ksp, &stats->iterations));

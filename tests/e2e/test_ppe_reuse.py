@@ -64,14 +64,22 @@ def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
     run_case("t2", tmp_path / "whole", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0"])
     run_case("t2", tmp_path / "sparse", ranks=2, sets=SETS)  # the default, 0.3
     # nearly everything dropped and too few iterations allowed for it: most steps' first solve
-    # fails and is redone with the whole matrix, which converges within the same limit
-    run_case("t2", tmp_path / "fallback", ranks=2, sets=SETS, extra=["-ppe_pc_drop_tol", "0.99", "-ppe_ksp_max_it", "16"])
-    whole, sparse, fallback = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("whole", "sparse", "fallback"))
-    for s in (whole, sparse, fallback):
+    # fails and is redone with the whole matrix, which converges within the same limit; with no
+    # rest after a failure every step tries the sparsified matrix again
+    bad = ["-ppe_pc_drop_tol", "0.99", "-ppe_ksp_max_it", "16"]
+    run_case("t2", tmp_path / "fallback", ranks=2, sets=SETS, extra=bad + ["-ppe_pc_drop_rest", "0"])
+    run_case("t2", tmp_path / "rested", ranks=2, sets=SETS, extra=bad + ["-ppe_pc_drop_rest", "10"])
+    whole, sparse, fallback, rested = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("whole", "sparse", "fallback", "rested"))
+    for s in (whole, sparse, fallback, rested):
         assert s["status"] == "completed" and s["steps"] == whole["steps"], s["status"]
     assert whole["ppe"]["pmat_fallbacks"] == 0 and sparse["ppe"]["pmat_fallbacks"] == 0
     assert fallback["ppe"]["pmat_fallbacks"] > 0.5 * fallback["steps"], fallback["ppe"]
-    a, b, c = (load_run(str(tmp_path / n)).series for n in ("whole", "sparse", "fallback"))
+    # a failure buys 10 steps on the whole matrix: at most one failure in 11 steps, and the
+    # sparsified matrix is tried again after each rest (it fails again here)
+    n_rested = rested["ppe"]["pmat_fallbacks"]
+    assert 0.5 * rested["steps"] / 11 < n_rested <= rested["steps"] / 11 + 1, rested["ppe"]
+    assert rested["ppe"]["mean_iterations"] < fallback["ppe"]["mean_iterations"], (rested["ppe"], fallback["ppe"])
+    a, b, c, d = (load_run(str(tmp_path / n)).series for n in ("whole", "sparse", "fallback", "rested"))
     # all stop at rtol 1e-8 of their own preconditioned residual (measured: 1e-9 of the largest
     # sensor pressure between whole and sparse). In the fall-back run the steps whose first
     # attempt did converge were preconditioned by little more than the diagonal, and rtol on that
@@ -79,3 +87,4 @@ def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
     # 1e4 here): 5e-6 measured, so 1e-4 still tells a converged answer from a wrong one
     _agree(a, b, 1e-6)
     _agree(a, c, 1e-4)
+    _agree(a, d, 1e-4)

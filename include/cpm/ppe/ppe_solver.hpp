@@ -65,6 +65,9 @@ public:
 private:
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
   PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
+  /// After a failed attempt (its iterations added to wasted): solve again from the same guess
+  /// with a fresh preconditioner built on pmat.
+  PetscErrorCode solve_again(const particles::ParticleStore &ps, Mat pmat, PetscBool error_if_not_converged, PetscInt *wasted, KSPConvergedReason *reason);
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;
@@ -83,6 +86,10 @@ private:
   // steeply with distance): PPE time (set-up + solve) -13..-44%, the answer the same to rtol
   // (docs/performance.md).
   PetscReal m_drop_tol = 0.3;
+  // After a solve preconditioned by m_P fails (and is redone with the whole matrix), the next
+  // m_drop_rest steps are preconditioned by the whole matrix (-ppe_pc_drop_rest); m_rest_left
+  // counts them down. Every rank decides alike: the converged reason is global.
+  PetscInt m_drop_rest = 20, m_rest_left = 0;
   Mat m_P = nullptr;
   std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;
   std::vector<PetscScalar> m_pda, m_poa;
