@@ -10,7 +10,12 @@
 #   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver_fine.yaml \
 #       --reference docs/data/accuracy/resolution/runs/l0_0.01 \
 #       --columns g22.eta,p7.pdyn,overtopping.volume --time-column t_lab --cost ppe_iterations
-# About 30-40 min a run on 1 rank on session 8's machine, sharing it.
+# About 30-40 min a run on 1 rank on session 8's machine, sharing it. Session 9 ran rtol_1e-8
+# and rtol_1e-6 with one build (two runs at once, 1 rank each), so that the two converged runs
+# (this rtol_1e-8 and accuracy_resolution's l0_0.01, different builds and AMG settings) measure
+# how far the splash amplifies round-off, the floor under any tolerance's effect:
+#   python3 -m cpmflume sweep run cases/sweeps/accuracy_solver_fine.yaml --only rtol_1e-8,rtol_1e-6 --parallel 2
+#   python3 -m cpmflume sweep accuracy cases/sweeps/accuracy_solver_fine.yaml --reference rtol_1e-8 ...
 sweep:
   name: accuracy_solver_fine
   case: ../t3.yaml
@@ -23,4 +28,5 @@ sweep:
     output.monitor_every: 0
   runs:
     - {name: rtol_1e-4, petsc.ppe_ksp_rtol: 1.0e-4}
+    - {name: rtol_1e-6, petsc.ppe_ksp_rtol: 1.0e-6}
     - {name: rtol_1e-8, petsc.ppe_ksp_rtol: 1.0e-8}

@@ -46,28 +46,38 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
   Grid g = make_grid(x, y, n_total, radius);
   const std::size_t ncell = (std::size_t)(g.nx * g.ny);
   m_cell_start.assign(ncell + 1, 0);
-  m_cell_items.resize(n_total);
-  for (std::size_t j = 0; j < n_total; ++j) ++m_cell_start[g.cx(x[j]) * g.ny + g.cy(y[j]) + 1];
+  m_cell_of.resize(n_total);
+  for (std::size_t j = 0; j < n_total; ++j) {
+    m_cell_of[j] = (std::uint32_t)(g.cx(x[j]) * g.ny + g.cy(y[j]));
+    ++m_cell_start[m_cell_of[j] + 1];
+  }
   for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+  // the particles by cell, with their coordinates alongside: the search below reads them
+  // sequentially, not through the index
+  m_cell_items.resize(n_total), m_cell_x.resize(n_total), m_cell_y.resize(n_total);
   {
     std::vector<std::size_t> &fill = m_offset; // reuse as a cursor before the CSR pass
     fill.assign(m_cell_start.begin(), m_cell_start.end() - 1);
-    for (std::size_t j = 0; j < n_total; ++j) m_cell_items[fill[g.cx(x[j]) * g.ny + g.cy(y[j])]++] = j;
+    for (std::size_t j = 0; j < n_total; ++j) {
+      const std::size_t at = fill[m_cell_of[j]]++;
+      m_cell_items[at] = (std::uint32_t)j, m_cell_x[at] = x[j], m_cell_y[at] = y[j];
+    }
   }
   const Real r2 = radius * radius;
   m_offset.assign(n_owned + 1, 0);
   m_index.clear();
   for (std::size_t i = 0; i < n_owned; ++i) {
-    const long cx = g.cx(x[i]), cy = g.cy(y[i]);
-    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax)
-      for (long ay = std::max(0L, cy - 1); ay <= std::min(g.ny - 1, cy + 1); ++ay) {
-        const std::size_t c = (std::size_t)(ax * g.ny + ay);
-        for (std::size_t k = m_cell_start[c]; k < m_cell_start[c + 1]; ++k) {
-          const std::size_t j = m_cell_items[k];
-          const Real dx = x[j] - x[i], dy = y[j] - y[i];
-          if (j != i && dx * dx + dy * dy < r2) m_index.push_back((std::uint32_t)j);
-        }
+    const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
+    const Real xi = x[i], yi = y[i];
+    // cells (ax, cy - 1 .. cy + 1) are consecutive: one contiguous run per column, in the
+    // same order as cell by cell
+    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax) {
+      const std::size_t k1 = m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1];
+      for (std::size_t k = m_cell_start[(std::size_t)(ax * g.ny + ay0)]; k < k1; ++k) {
+        const Real dx = m_cell_x[k] - xi, dy = m_cell_y[k] - yi;
+        if (dx * dx + dy * dy < r2 && m_cell_items[k] != i) m_index.push_back(m_cell_items[k]);
       }
+    }
     m_offset[i + 1] = m_index.size();
   }
 }

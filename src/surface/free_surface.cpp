@@ -1,5 +1,10 @@
 /// \file free_surface.cpp
 /// \brief Arc coverage test on a circle, with sector restriction for wall particles.
+///
+/// Angles are never formed: an arc's ends are its centre direction rotated by +-(acos(d / 2R) +
+/// tolerance), by the cosine and sine of that sum from one square root, and the ends are ordered
+/// by a pseudo-angle (one division). atan2, acos and fmod per neighbour cost more than the rest
+/// of the detection together (perf of an overtopping step: 4% of the whole step in atan2 + acos).
 #include <cpm/surface/free_surface.hpp>
 #include <algorithm>
 #include <cmath>
@@ -8,31 +13,58 @@ namespace cpm::surface {
 
 namespace {
 constexpr int max_arcs = 256;
-constexpr Real two_pi = 6.283185307179586476925286766559;
+constexpr Real full_turn = 4; ///< pseudo-angle of a whole turn
+
+/// Arc ends of one neighbour, still as vectors.
+struct Ends {
+  Real sx, sy, ex, ey;
+};
+
+/// The arc of particle i's circle covered by a neighbour at (dx, dy), d = |(dx, dy)| < 2R:
+/// centre direction +- (acos(d / 2R) + tolerance).
+inline Ends arc_ends(Real dx, Real dy, Real d, Real inv_twoR, Real cos_tol, Real sin_tol) noexcept
+{
+  const Real c = d * inv_twoR, s = std::sqrt(std::max(Real(0), 1 - c * c));
+  const Real ca = c * cos_tol - s * sin_tol, sa = s * cos_tol + c * sin_tol;
+  return {dx * ca + dy * sa, dy * ca - dx * sa, dx * ca - dy * sa, dy * ca + dx * sa};
+}
+
+/// Append the arc from start to end (counter-clockwise), both already as pseudo-angles from the
+/// sector's start; an arc over the origin is split in two.
+inline void add_interval(Real a, Real b, Real *s, Real *e, int &m) noexcept
+{
+  if (b >= a) {
+    s[m] = a, e[m] = b, ++m;
+  } else {
+    s[m] = a, e[m] = full_turn, ++m;
+    s[m] = 0, e[m] = b, ++m;
+  }
+}
 } // namespace
 
-bool arc_gap(Real *centre, Real *half, int n, Real lo, Real hi) noexcept
+Real pseudo_angle(Real x, Real y) noexcept
 {
-  // Map arcs into [0, L] measured from lo; an arc that wraps is split in two.
-  Real s[2 * max_arcs], e[2 * max_arcs];
-  int m = 0;
-  const Real L = hi - lo;
-  for (int k = 0; k < n && m < 2 * max_arcs - 2; ++k) {
-    if (half[k] >= M_PI) return false;
-    Real a = std::fmod(centre[k] - half[k] - lo, two_pi);
-    if (a < 0) a += two_pi;
-    const Real b = a + 2 * half[k];
-    s[m] = a, e[m] = b, ++m;
-    if (b > two_pi) s[m] = 0, e[m] = b - two_pi, ++m;
+  // r in [0, 1] goes from the x axis to the y axis within the quadrant; the quadrant picks base
+  // and direction by selects, not branches (the quadrants of a particle's neighbours alternate)
+  const Real ax = std::fabs(x), ay = std::fabs(y), r = ay / (ax + ay);
+  const bool left = x < 0, below = y < 0;
+  const Real base = left ? 2 : (below ? 4 : 0);
+  return left == below ? base + r : base - r;
+}
+
+bool interval_gap(Real *s, Real *e, int n, Real L) noexcept
+{
+  // insertion sort by start: n is a dozen or two, and the pairs move together
+  for (int k = 1; k < n; ++k) {
+    const Real sk = s[k], ek = e[k];
+    int q = k - 1;
+    for (; q >= 0 && s[q] > sk; --q) s[q + 1] = s[q], e[q + 1] = e[q];
+    s[q + 1] = sk, e[q + 1] = ek;
   }
-  int idx[2 * max_arcs];
-  for (int k = 0; k < m; ++k) idx[k] = k;
-  std::sort(idx, idx + m, [&](int a, int b) { return s[a] < s[b]; });
   Real reach = 0;
-  for (int q = 0; q < m; ++q) {
-    const int k = idx[q];
-    if (s[k] > reach) return true;
-    reach = std::max(reach, e[k]);
+  for (int q = 0; q < n; ++q) {
+    if (s[q] > reach) return true;
+    reach = std::max(reach, e[q]);
     if (reach >= L) return false;
   }
   return reach < L;
@@ -43,32 +75,42 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
             const ArcParams &prm, std::vector<std::uint8_t> &flag) noexcept
 {
   const std::size_t n = nl.offsets().size() - 1;
-  const Real twoR = 2 * prm.radius;
-  Real centre[max_arcs], half[max_arcs];
+  const Real twoR = 2 * prm.radius, twoR2 = twoR * twoR, inv_twoR = 1 / twoR;
+  const Real cos_tol = std::cos(prm.tolerance), sin_tol = std::sin(prm.tolerance);
+  // a wall's sector: its inward half circle less sector_shrink at each end, from the normal
+  // rotated back by sigma = pi/2 - shrink to 2 sigma past it
+  const Real cos_sig = std::sin(prm.sector_shrink), sin_sig = std::cos(prm.sector_shrink);
+  const Real L_wall = pseudo_angle(cos_sig * cos_sig - sin_sig * sin_sig, 2 * sin_sig * cos_sig);
+  Real s[2 * max_arcs], e[2 * max_arcs];
   for (std::size_t i = 0; i < n; ++i) {
     flag[i] = 0;
     const auto ki = (Kind)kind[i];
     if (ki == Kind::dummy) continue;
+    // fluid: the whole circle from the +x direction; wall: the sector from its start direction
+    Real rc = 1, rs = 0, L = full_turn;
+    if (ki == Kind::wall) rc = nx[i] * cos_sig + ny[i] * sin_sig, rs = ny[i] * cos_sig - nx[i] * sin_sig, L = L_wall;
     int m = 0, fluid_near = 0;
-    for (std::size_t k = nl.begin(i); k < nl.end(i) && m < max_arcs; ++k) {
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && m < 2 * max_arcs - 1; ++k) {
       const std::size_t j = nl[k];
-      const Real dx = x[j] - x[i], dy = y[j] - y[i], d = dist(dx, dy);
-      if (d >= twoR || d <= 0) continue;
+      const Real dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
+      if (d2 >= twoR2 || d2 <= 0) continue;
       // fluid in front of the wall (its inward half-space, with a quarter-l0 margin)
       fluid_near += (Kind)kind[j] == Kind::fluid && dx * nx[i] + dy * ny[i] > -0.25 * prm.radius;
+      const Real d = std::sqrt(d2);
       // A wall's circle is covered by fluid; solid neighbours count only when they are not the
       // adjacent particles of the same wall line: those would cover the contact-line particle
       // from above (method.md section 9, fix 2), while the diagonal ones close the sector next
       // to a corner that fluid alone can never cover.
       if (ki == Kind::wall && (Kind)kind[j] != Kind::fluid && d < prm.solid_cover_min) continue;
-      centre[m] = std::atan2(dy, dx), half[m] = std::acos(d / twoR) + prm.tolerance, ++m;
+      const Ends a = arc_ends(dx, dy, d, inv_twoR, cos_tol, sin_tol);
+      // rotate by minus the sector's start direction (rc, rs), so the sector starts at 0
+      add_interval(pseudo_angle(a.sx * rc + a.sy * rs, a.sy * rc - a.sx * rs), pseudo_angle(a.ex * rc + a.ey * rs, a.ey * rc - a.ex * rs), s, e, m);
     }
     if (ki == Kind::fluid) {
-      flag[i] = arc_gap(centre, half, m, -M_PI, M_PI);
+      flag[i] = interval_gap(s, e, m, full_turn);
     } else {
-      const Real a = std::atan2(ny[i], nx[i]);
       // a wall under a film thinner than about a particle has a one-sided, unreliable PPE row
-      flag[i] = fluid_near < prm.wall_min_fluid || (prm.wall_arc_test && arc_gap(centre, half, m, a - 0.5 * M_PI + prm.sector_shrink, a + 0.5 * M_PI - prm.sector_shrink));
+      flag[i] = fluid_near < prm.wall_min_fluid || (prm.wall_arc_test && interval_gap(s, e, m, L));
     }
   }
 }

@@ -14,14 +14,6 @@ namespace cpm::time {
 using particles::ParticleStore;
 
 namespace {
-/// Wendland C2 kernel gradient factor dW/dr / r (2D), support 2h; used for the shifting concentration.
-inline Real wendland_grad_over_r(Real r, Real h) noexcept
-{
-  const Real q = r / h;
-  if (q >= 2.0) return 0.0;
-  const Real a = 7.0 / (4.0 * M_PI * h * h), t = 1.0 - 0.5 * q;
-  return a * (-5.0 * q * t * t * t) / (h * r + 1e-300);
-}
 inline bool is_fluid(const ParticleStore &ps, std::size_t i) { return (Kind)ps.kind[i] == Kind::fluid; }
 } // namespace
 
@@ -43,6 +35,7 @@ PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, 
   // the particles move by up to v dt (< l0 unless the CFL bound is breached) to r* afterwards
   m_prm.halo_width = m_prm.r_d + 3.0 * l0 + l0; // + l0: the move to r* happens after the halo is chosen
   m_wendland = spec.numerics.density_kernel == casefile::NumericsSpec::DensityKernel::wendland;
+  m_kernel = geometry::Wendland(0.5 * m_prm.r_d);
   m_prm.n0 = m_wendland ? geometry::lattice_wendland_density(l0, 0.5 * m_prm.r_d) : geometry::lattice_number_density(l0, m_prm.r_e);
   m_segments = geometry::wall_segments(spec.geometry);
   if (spec.geometry.domain_given) {
@@ -365,7 +358,7 @@ Real Integrator::number_density(std::size_t i, bool *truncated) const
   for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
     const std::size_t j = m_nl[k];
     const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
-    if (m_wendland) n += geometry::wendland(r, 0.5 * m_prm.r_d);
+    if (m_wendland) n += m_kernel(r);
     else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
     cut |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < m_prm.r_e);
   }
@@ -460,15 +453,15 @@ void Integrator::collide()
   // are computed from the pre-collision velocities (Jacobi), so the result is independent of the
   // particle order and of the decomposition.
   ParticleStore &ps = particles;
-  const Real dc = m_prm.spec.collision.distance_ratio * m_prm.l0, e = m_prm.spec.collision.restitution;
+  const Real dc = m_prm.spec.collision.distance_ratio * m_prm.l0, dc2 = dc * dc, e = m_prm.spec.collision.restitution;
   m_du.assign(ps.n_owned, 0.0), m_dv.assign(ps.n_owned, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real dx = ps.x[j] - ps.x[i], dy = ps.y[j] - ps.y[i], r = dist(dx, dy);
-      if (r >= dc || r <= 0) continue;
-      const Real nx = dx / r, ny = dy / r;
+      const Real dx = ps.x[j] - ps.x[i], dy = ps.y[j] - ps.y[i], d2 = dx * dx + dy * dy;
+      if (d2 >= dc2 || d2 <= 0) continue; // most pairs: no square root
+      const Real r = std::sqrt(d2), nx = dx / r, ny = dy / r;
       const Real vn = (ps.u[i] - ps.u[j]) * nx + (ps.v[i] - ps.v[j]) * ny;
       if (vn <= 0) continue;
       const Real share = is_fluid(ps, j) ? 0.5 : 1.0;
@@ -489,6 +482,9 @@ PetscErrorCode Integrator::shift(Real dt)
   // The velocity is carried to the new position by a first-order Taylor term.
   ParticleStore &ps = particles;
   const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient, vol = m_prm.l0 * m_prm.l0;
+  // the Wendland C2 kernel's dW/dr / r (2D, support 2h) is -5 a t^3 / h^2 with t = 1 - r / 2h and
+  // a = 7 / (4 pi h^2): no division per neighbour
+  const Real inv_2h = 0.5 / h, grad_c = -5.0 * 7.0 / (4.0 * M_PI * h * h) / (h * h) * vol;
   const Real cap = m_prm.spec.shifting.max_fraction * m_prm.l0;
   const bool by_speed = m_prm.spec.shifting.scaling == casefile::ShiftingSpec::Scaling::velocity;
   const std::size_t n = ps.size();
@@ -500,8 +496,9 @@ PetscErrorCode Integrator::shift(Real dt)
     Real cx = 0, cy = 0;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], r = dist(dx, dy);
-      const Real g = wendland_grad_over_r(r, h) * vol;
+      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], t = 1.0 - dist(dx, dy) * inv_2h;
+      if (t <= 0) continue;
+      const Real g = grad_c * t * t * t;
       cx += g * dx, cy += g * dy;
     }
     // D = A h^2 per step, or A h |v| dt: the same displacement per distance travelled at any dt

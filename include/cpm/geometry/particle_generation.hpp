@@ -42,14 +42,21 @@ std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec);
 /// Number-density reference n0: the weight sum of a fully interior particle of the square lattice.
 Real lattice_number_density(Real l0, Real radius);
 /// Wendland C2 kernel W(r) with support 2h (2D normalisation), and its lattice sum (i, j) != 0.
-inline Real wendland(Real r, Real h) noexcept
-{
-  // inline: it runs in the number-density loops over every neighbour
-  const Real q = r / h;
-  if (q >= 2.0) return 0.0;
-  const Real t = 1.0 - 0.5 * q;
-  return 7.0 / (4.0 * M_PI * h * h) * t * t * t * t * (2.0 * q + 1.0);
-}
+/// The Wendland C2 kernel for smoothing length h, its constants formed once: it runs in the
+/// number-density loops over every neighbour, where r / h would cost a division each.
+struct Wendland {
+  Real inv_h = 0, a = 0;
+  Wendland() = default;
+  explicit Wendland(Real h) noexcept : inv_h(1.0 / h), a(7.0 / (4.0 * M_PI * h * h)) {}
+  Real operator()(Real r) const noexcept
+  {
+    const Real q = r * inv_h;
+    if (q >= 2.0) return 0.0;
+    const Real t = 1.0 - 0.5 * q;
+    return a * t * t * t * t * (2.0 * q + 1.0);
+  }
+};
+inline Real wendland(Real r, Real h) noexcept { return Wendland(h)(r); }
 Real lattice_wendland_density(Real l0, Real h);
 /// True if (x, y) is inside the polygon (even-odd rule).
 bool inside_polygon(const std::vector<casefile::Point> &poly, Real x, Real y) noexcept;

@@ -27,7 +27,10 @@ public:
 
 private:
   Real m_radius = 0;
-  std::vector<std::size_t> m_offset, m_cell_start, m_cell_items;
+  std::vector<std::size_t> m_offset, m_cell_start;
+  std::vector<std::uint32_t> m_cell_of;    ///< cell of each particle
+  std::vector<std::uint32_t> m_cell_items; ///< particle indices by cell
+  std::vector<Real> m_cell_x, m_cell_y;    ///< their coordinates, in the same order
   std::vector<std::uint32_t> m_index; ///< 4 bytes per entry: ~30 entries per particle dominate the list's memory
 };
 

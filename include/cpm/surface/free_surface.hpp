@@ -16,9 +16,13 @@
 
 namespace cpm::surface {
 
-/// \brief True if part of the sector [lo, hi] (radians, hi - lo <= 2 pi) is left uncovered by the arcs
-/// centre[k] +- half[k]. The arrays are scratch and are reordered.
-bool arc_gap(Real *centre, Real *half, int n, Real lo, Real hi) noexcept;
+/// \brief Pseudo-angle of (x, y) != 0: increases with the polar angle, 0, 1, 2, 3 at 0, 90, 180 and
+/// 270 degrees, in [0, 4); one division, no trigonometry.
+Real pseudo_angle(Real x, Real y) noexcept;
+
+/// \brief True if part of [0, L] is left uncovered by the intervals [s[k], e[k]] (pseudo-angles
+/// within [0, 4]; an arc over the origin given as two). The arrays are scratch and are reordered.
+bool interval_gap(Real *s, Real *e, int n, Real L) noexcept;
 
 struct ArcParams {
   Real radius;          ///< R
@@ -26,7 +30,7 @@ struct ArcParams {
   Real solid_cover_min; ///< solid neighbours closer than this do not cover a wall particle's circle
   int wall_min_fluid = 0; ///< a wall particle with fewer fluid neighbours within 2R in front of it is dry
   bool wall_arc_test = true; ///< false: wet by proximity alone (wall_min_fluid)
-  Real tolerance = 0.02; ///< radians added to each arc, so arcs that meet exactly on a lattice overlap
+  Real tolerance = 0.02; ///< radians added to each arc, so arcs that meet exactly on a lattice overlap (< pi/2)
 };
 
 /// \brief Flag owned particles: fluid -> 1 if on the free surface; wall -> 1 if dry; dummy -> 0.

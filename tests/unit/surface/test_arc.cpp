@@ -24,15 +24,90 @@ struct Set {
 };
 } // namespace
 
-TEST(Arc, GapPrimitive)
+TEST(Arc, PseudoAngleIsMonotoneInTheAngle)
 {
-  Real c[2] = {0, M_PI}, h[2] = {M_PI / 2 + 0.01, M_PI / 2 + 0.01};
-  EXPECT_FALSE(surface::arc_gap(c, h, 2, -M_PI, M_PI));
-  Real c2[2] = {0, M_PI}, h2[2] = {M_PI / 2 - 0.01, M_PI / 2 + 0.01};
-  EXPECT_TRUE(surface::arc_gap(c2, h2, 2, -M_PI, M_PI));
-  Real c3[1] = {M_PI / 2}, h3[1] = {0.6};
-  EXPECT_FALSE(surface::arc_gap(c3, h3, 1, M_PI / 2 - 0.5, M_PI / 2 + 0.5));
-  EXPECT_TRUE(surface::arc_gap(c3, h3, 1, M_PI / 2 - 0.7, M_PI / 2 + 0.5));
+  EXPECT_EQ(surface::pseudo_angle(1, 0), 0);
+  EXPECT_EQ(surface::pseudo_angle(0, 2), 1);
+  EXPECT_EQ(surface::pseudo_angle(-3, 0), 2);
+  EXPECT_EQ(surface::pseudo_angle(0, -1), 3);
+  Real last = -1;
+  for (int k = 0; k < 10000; ++k) {
+    const Real a = 2 * M_PI * k / 10000, p = surface::pseudo_angle(std::cos(a), std::sin(a));
+    EXPECT_GT(p, last) << "angle " << a;
+    EXPECT_LT(p, 4);
+    last = p;
+  }
+}
+
+TEST(Arc, IntervalGapPrimitive)
+{
+  Real s[2] = {2.1, 0}, e[2] = {4, 2.2};
+  EXPECT_FALSE(surface::interval_gap(s, e, 2, 4));
+  Real s2[2] = {0, 2.3}, e2[2] = {2.2, 4};
+  EXPECT_TRUE(surface::interval_gap(s2, e2, 2, 4));
+  Real s3[1] = {0.2}, e3[1] = {1};
+  EXPECT_TRUE(surface::interval_gap(s3, e3, 1, 0.9)); // the sector's start is open
+  Real s4[1] = {0}, e4[1] = {0.9};
+  EXPECT_FALSE(surface::interval_gap(s4, e4, 1, 0.9));
+  EXPECT_TRUE(surface::interval_gap(s4, e4, 1, 0.95));
+  EXPECT_TRUE(surface::interval_gap(s4, e4, 0, 0.5)); // nothing covers
+}
+
+namespace {
+/// An independent oracle, in angles: a sector [lo, lo + width] is covered by arcs c +- h iff lo
+/// is covered and so is every arc end inside it (the point just past it). Returns -1 when a test
+/// point lies within 1e-9 rad of an arc's edge (a near-tangency either answer may round to).
+int oracle_gap(const std::vector<Real> &c, const std::vector<Real> &h, Real lo, Real width)
+{
+  const auto covered = [&](Real a, std::size_t own, bool *near) {
+    bool in = false;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      if (k == own) continue; // the point just past an arc's own end is outside it
+      const Real off = std::remainder(a - c[k], 2 * M_PI), margin = h[k] - std::fabs(off);
+      if (std::fabs(margin) < 1e-9) *near = true;
+      in |= margin > 0;
+    }
+    return in;
+  };
+  bool near = false, gap = !covered(lo + 1e-12, c.size(), &near);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const Real end = std::remainder(c[k] + h[k] - lo, 2 * M_PI), rel = end < 0 ? end + 2 * M_PI : end;
+    if (rel < width) gap |= !covered(lo + rel + 1e-12, k, &near);
+  }
+  return near ? -1 : gap;
+}
+} // namespace
+
+TEST(Arc, RandomNeighbourhoodsAgreeWithAnAngleOracle)
+{
+  // a fluid particle, or a wall particle with a random inward normal, among random fluid
+  // neighbours: the flag must be the oracle's gap over the whole circle or the wall's sector
+  const Real l0 = 0.01, R = l0, tol = 0.02, shrink = 15 * M_PI / 180;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> U(-2 * l0, 2 * l0), A(-M_PI, M_PI);
+  std::uniform_int_distribution<int> N(3, 30);
+  int decided = 0, gaps = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Set s;
+    const bool wall = trial % 2;
+    const Real na = A(rng);
+    s.add(0, 0, wall ? Kind::wall : Kind::fluid, std::cos(na), std::sin(na));
+    const int m = N(rng);
+    std::vector<Real> c, h;
+    for (int q = 0; q < m; ++q) {
+      const Real px = U(rng), py = U(rng), d = std::hypot(px, py);
+      s.add(px, py, Kind::fluid);
+      if (d > 0 && d < 2 * R) c.push_back(std::atan2(py, px)), h.push_back(std::acos(d / (2 * R)) + tol);
+    }
+    const int want = wall ? oracle_gap(c, h, na - 0.5 * M_PI + shrink, M_PI - 2 * shrink) : oracle_gap(c, h, -M_PI, 2 * M_PI);
+    if (want < 0) continue;
+    ++decided, gaps += want;
+    const auto f = s.detect(l0, 15);
+    EXPECT_EQ(f[0], want) << "trial " << trial << (wall ? " (wall)" : " (fluid)") << " with " << c.size() << " arcs";
+  }
+  EXPECT_GT(decided, 3900);
+  EXPECT_GT(gaps, 500); // both answers are exercised
+  EXPECT_LT(gaps, decided - 500);
 }
 
 TEST(Arc, StillLatticeInTankFlagsExactlyTheTopRow)
