@@ -348,6 +348,7 @@ PetscErrorCode Simulation::restore_run_state()
   m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
   m_ppe_rows_total = S.ints["ppe_rows_total"], m_ppe_resized = S.ints["ppe_resized"], m_ppe_reused = S.ints["ppe_reused"], m_ppe_fallbacks = S.ints["ppe_reuse_fallbacks"];
   m_ppe_pmat_fallbacks = S.ints.count("ppe_pmat_fallbacks") ? S.ints["ppe_pmat_fallbacks"] : 0;
+  m_integ.ppe_solver().set_rest_left(S.ints.count("ppe_rest_left") ? (PetscInt)S.ints["ppe_rest_left"] : 0);
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
   m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
@@ -444,7 +445,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
   S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;
-  S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks;
+  S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks, S.ints["ppe_rest_left"] = m_integ.ppe_solver().rest_left();
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
   S.ints["dry_contact"] = m_dry_contact, S.ints["rebalances"] = ctx.rebalances;
   S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;

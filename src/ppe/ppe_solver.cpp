@@ -311,7 +311,8 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     // and for the next m_drop_rest steps (the system changes little from step to step, and each
     // failed attempt costs a solve)
     stats->pmat_fallback = true, m_rest_left = m_drop_rest;
-    PetscCall(PetscInfo(m_ksp, "PPE preconditioned by the sparsified matrix: %s; solve again with the whole matrix\n", KSPConvergedReasons[stats->reason]));
+    PetscCall(PetscInfo(m_ksp, "PPE preconditioned by the sparsified matrix: %s; solve again with the whole matrix, and so for the next %" PetscInt_FMT " steps\n",
+                        KSPConvergedReasons[stats->reason], m_drop_rest));
     PetscCall(solve_again(ps, m_A, error_if, &wasted, &stats->reason));
   }
   if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));

@@ -12,7 +12,7 @@
 namespace cpm::surface {
 
 namespace {
-constexpr int max_arcs = 256;
+constexpr int max_intervals = 512; ///< an arc takes one or two (a few dozen in practice)
 constexpr Real full_turn = 4; ///< pseudo-angle of a whole turn
 
 /// Arc ends of one neighbour, still as vectors.
@@ -81,16 +81,17 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
   // rotated back by sigma = pi/2 - shrink to 2 sigma past it
   const Real cos_sig = std::sin(prm.sector_shrink), sin_sig = std::cos(prm.sector_shrink);
   const Real L_wall = pseudo_angle(cos_sig * cos_sig - sin_sig * sin_sig, 2 * sin_sig * cos_sig);
-  Real s[2 * max_arcs], e[2 * max_arcs];
+  Real s[max_intervals], e[max_intervals];
   for (std::size_t i = 0; i < n; ++i) {
     flag[i] = 0;
     const auto ki = (Kind)kind[i];
     if (ki == Kind::dummy) continue;
     // fluid: the whole circle from the +x direction; wall: the sector from its start direction
+    // (wall normals are unit vectors, made so by the particle generation)
     Real rc = 1, rs = 0, L = full_turn;
     if (ki == Kind::wall) rc = nx[i] * cos_sig + ny[i] * sin_sig, rs = ny[i] * cos_sig - nx[i] * sin_sig, L = L_wall;
     int m = 0, fluid_near = 0;
-    for (std::size_t k = nl.begin(i); k < nl.end(i) && m < 2 * max_arcs - 1; ++k) {
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && m < max_intervals - 1; ++k) {
       const std::size_t j = nl[k];
       const Real dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
       if (d2 >= twoR2 || d2 <= 0) continue;

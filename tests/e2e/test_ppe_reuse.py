@@ -74,8 +74,9 @@ def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
         assert s["status"] == "completed" and s["steps"] == whole["steps"], s["status"]
     assert whole["ppe"]["pmat_fallbacks"] == 0 and sparse["ppe"]["pmat_fallbacks"] == 0
     assert fallback["ppe"]["pmat_fallbacks"] > 0.5 * fallback["steps"], fallback["ppe"]
-    # a failure buys 10 steps on the whole matrix: at most one failure in 11 steps, and the
-    # sparsified matrix is tried again after each rest (it fails again here)
+    # a failure buys 10 steps on the whole matrix: at most one failure in 11 steps (the upper
+    # bound follows from the code), and the sparsified matrix is tried again after each rest; the
+    # lower bound assumes, as the fall-back run shows for most steps, that it fails again there
     n_rested = rested["ppe"]["pmat_fallbacks"]
     assert 0.5 * rested["steps"] / 11 < n_rested <= rested["steps"] / 11 + 1, rested["ppe"]
     assert rested["ppe"]["mean_iterations"] < fallback["ppe"]["mean_iterations"], (rested["ppe"], fallback["ppe"])

@@ -73,6 +73,24 @@ def test_same_rank_count_is_bitwise(t2_runs):
     assert sc["steps"] == 60 and sc["particles"] == sa["particles"]
 
 
+def test_a_restart_inside_a_preconditioner_rest_is_bitwise(tmp_path):
+    # a sparsified preconditioner made to fail: every failure is followed by 10 steps on the whole
+    # matrix (-ppe_pc_drop_rest); the checkpoint at step 25 falls inside such a rest, which the
+    # continuation must keep
+    bad = ["-ppe_pc_drop_tol", "0.99", "-ppe_ksp_max_it", "16", "-ppe_pc_drop_rest", "10"]
+    run_case("t2", tmp_path / "full", ranks=2, sets=T2, extra=bad + ["-cpm_max_steps", "40"])
+    run_case("t2", tmp_path / "first", ranks=2, sets=T2, extra=bad + ["-cpm_max_steps", "25"])
+    with h5py.File(tmp_path / "first" / "checkpoint.h5", "r") as h:
+        assert 0 < int(h["state"].attrs["ppe_rest_left"]) <= 10, "the checkpoint is not inside a rest"
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "cont", 2, bad + ["-cpm_max_steps", "40"])
+    a, c = final_snapshot(tmp_path / "full"), final_snapshot(tmp_path / "cont")
+    for k in ("position", "velocity", "pressure"):
+        assert np.array_equal(a[k], c[k]), f"{k} differs after a restart inside a rest"
+    sa, sc = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("full", "cont"))
+    assert sa["ppe"]["pmat_fallbacks"] == sc["ppe"]["pmat_fallbacks"] > 0
+    assert sa["ppe"]["mean_iterations"] == sc["ppe"]["mean_iterations"]
+
+
 @pytest.mark.parametrize("ranks", [1, 3])
 def test_other_rank_count_differs_at_solver_tolerance(t2_runs, ranks):
     out = t2_runs / f"cont{ranks}"

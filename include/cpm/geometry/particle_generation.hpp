@@ -41,9 +41,9 @@ bool crosses(const Segment &s, Real x0, Real y0, Real x1, Real y1) noexcept;
 std::vector<GeneratedParticle> generate(const casefile::CaseSpec &spec);
 /// Number-density reference n0: the weight sum of a fully interior particle of the square lattice.
 Real lattice_number_density(Real l0, Real radius);
-/// Wendland C2 kernel W(r) with support 2h (2D normalisation), and its lattice sum (i, j) != 0.
-/// The Wendland C2 kernel for smoothing length h, its constants formed once: it runs in the
-/// number-density loops over every neighbour, where r / h would cost a division each.
+/// Wendland C2 kernel W(r) with support 2h (2D normalisation), for smoothing length h, its
+/// constants formed once: it runs in the number-density loops over every neighbour, where r / h
+/// would cost a division each.
 struct Wendland {
   Real inv_h = 0, a = 0;
   Wendland() = default;
@@ -56,7 +56,9 @@ struct Wendland {
     return a * t * t * t * t * (2.0 * q + 1.0);
   }
 };
+/// W(r) for a single r.
 inline Real wendland(Real r, Real h) noexcept { return Wendland(h)(r); }
+/// The lattice sum of W over (i, j) != 0: the number-density reference n0 for the Wendland kernel.
 Real lattice_wendland_density(Real l0, Real h);
 /// True if (x, y) is inside the polygon (even-odd rule).
 bool inside_polygon(const std::vector<casefile::Point> &poly, Real x, Real y) noexcept;

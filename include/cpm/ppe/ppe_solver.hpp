@@ -61,6 +61,10 @@ public:
   Mat matrix() const { return m_A; }
   Mat preconditioning_matrix() const { return m_P ? m_P : m_A; } ///< what the preconditioner is built from
   PetscInt n_local() const { return m_n_local; }
+  /// Steps still to be preconditioned by the whole matrix after a failed sparsified one (the
+  /// same on every rank; checkpointed, so that a continuation is bitwise the run it continues).
+  PetscInt rest_left() const { return m_rest_left; }
+  void set_rest_left(PetscInt n) { m_rest_left = n; }
 
 private:
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
@@ -81,14 +85,18 @@ private:
   PetscReal m_reuse_growth = 1.5;
   // The preconditioner's own matrix (-ppe_pc_drop_tol T > 0): the PPE matrix without the
   // off-diagonal entries below T times the row's largest, their sum lumped into the diagonal so
-  // that the row sums stay; the AMG set-up then works on a sparser graph. 0: the PPE matrix.
+  // that the row sums stay; the AMG set-up then works on a sparser graph. 0: the PPE matrix
+  // (as during a rest, m_rest_left > 0).
   // At 0.3 an interior row keeps its 8 nearest neighbours of about 28 (the WLS weights fall
   // steeply with distance): PPE time (set-up + solve) -13..-44%, the answer the same to rtol
   // (docs/performance.md).
   PetscReal m_drop_tol = 0.3;
   // After a solve preconditioned by m_P fails (and is redone with the whole matrix), the next
   // m_drop_rest steps are preconditioned by the whole matrix (-ppe_pc_drop_rest); m_rest_left
-  // counts them down. Every rank decides alike: the converged reason is global.
+  // counts them down. Every rank decides alike: the converged reason is global. Why a rest: a
+  // failed attempt may run to -ppe_ksp_max_it before it gives up, while a step on the whole
+  // matrix costs at most about 1.8x the PPE time (docs/performance.md): 20 steps of rest bound
+  // what a system the sparsified matrix cannot serve costs, at about 8 steps' time a failure.
   PetscInt m_drop_rest = 20, m_rest_left = 0;
   Mat m_P = nullptr;
   std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;

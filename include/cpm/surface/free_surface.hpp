@@ -17,7 +17,8 @@
 namespace cpm::surface {
 
 /// \brief Pseudo-angle of (x, y) != 0: increases with the polar angle, 0, 1, 2, 3 at 0, 90, 180 and
-/// 270 degrees, in [0, 4); one division, no trigonometry.
+/// 270 degrees, in [0, 4] (4 only by rounding, just below the +x axis); one division, no
+/// trigonometry.
 Real pseudo_angle(Real x, Real y) noexcept;
 
 /// \brief True if part of [0, L] is left uncovered by the intervals [s[k], e[k]] (pseudo-angles
