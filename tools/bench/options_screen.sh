@@ -9,7 +9,9 @@
 #   START: a case file (cases/t2.yaml) or a checkpoint (.../checkpoint.h5; its run directory must
 #          hold the run's timeseries.csv, as a restart reads it)
 #   VARIANTS_FILE: one variant a line, "name | options" ('#' starts a comment); the first is the
-#          reference. Extra cpm_petsc arguments for every variant: CPM_ARGS="-set resolution.l0=0.005".
+#          reference. Options that begin with @PATH run the build at PATH instead of CPM_EXE, so
+#          builds can be compared from a mid-run state too ("old | @/path/cpm_petsc_old").
+#          Extra cpm_petsc arguments for every variant: CPM_ARGS="-set resolution.l0=0.005".
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
@@ -26,12 +28,15 @@ else
   from=(-case "$start")
 fi
 echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "build: $exe ($(git -C "$here" rev-parse --short HEAD)); start: $start (step $step0); $ranks rank(s), $steps steps, $repeats repeats; CPM_ARGS: ${CPM_ARGS:-}"
+echo "build: $exe ($(git -C "$here" rev-parse --short HEAD)) unless a variant names its own; start: $start (step $step0); $ranks rank(s), $steps steps, $repeats repeats; CPM_ARGS: ${CPM_ARGS:-}"
 for r in $(seq 1 "$repeats"); do
   for k in "${!variants[@]}"; do
     opts="${variants[$k]#*|}"
+    bin="$exe"
+    read -r first rest <<< "$opts" || true
+    if [[ "${first:-}" == @* ]]; then bin="${first#@}"; opts="${rest:-}"; fi
     # shellcheck disable=SC2086  # the option strings are meant to split into words
-    mpirun -n "$ranks" "$exe" "${from[@]}" -out "$work/v${k}_$r" -set output.snapshot_interval=0 -set output.monitor_every=0 \
+    mpirun -n "$ranks" "$bin" "${from[@]}" -out "$work/v${k}_$r" -set output.snapshot_interval=0 -set output.monitor_every=0 \
       -set output.timeseries_interval=0 -cpm_max_steps $((step0 + steps)) ${CPM_ARGS:-} $opts > "$work/v${k}_$r.log" 2>&1 < /dev/null || true
   done
 done
