@@ -25,7 +25,7 @@ def test_reused_preconditioner_gives_the_same_flow(tmp_path):
     a, b = (load_run(str(tmp_path / n)).series for n in ("fresh", "reused"))
     # both solves stop at rtol 1e-8: the pressures, and what they move, agree far below the
     # bounds here (measured 2e-9 relative on the pressure sensors)
-    _agree(a, b, 1e-5)
+    _agree(a, b, 1e-5, per_column=True)
 
 
 def test_reuse_is_refused_for_preconditioners_that_keep_the_old_matrix(tmp_path):
@@ -43,13 +43,15 @@ def test_other_preconditioners_run_through_changes_of_size(tmp_path):
     assert s["provenance"]["ppe_pc_type"] == "gamg"
 
 
-def _agree(a, b, rel_p):
-    """Each pressure sensor's absolute and dynamic pressure agree to rel_p of its own largest
-    absolute pressure (at least 1 Pa), the surface and the volume to 1e-6."""
-    for col in a:
-        if col.endswith((".p", ".pdyn")):
-            scale = max(np.abs(a[col.rsplit(".", 1)[0] + ".p"]).max(), 1.0)
-            assert np.abs(a[col] - b[col]).max() < rel_p * scale, col
+def _agree(a, b, rel_p, per_column=False):
+    """The sensors' absolute pressures agree to rel_p of the largest of them; with per_column,
+    each absolute and dynamic pressure column to rel_p of its own largest value (at least 1 Pa).
+    The surface and the volume agree to 1e-6."""
+    cols = [c for c in a if c.endswith((".p", ".pdyn") if per_column else ".p")]
+    largest = max(np.abs(a[c]).max() for c in cols)
+    for col in cols:
+        scale = max(np.abs(a[col]).max(), 1.0) if per_column else largest
+        assert np.abs(a[col] - b[col]).max() < rel_p * scale, col
     for col in ("paddle.x", "g1.eta", "volume.volume"):
         if col in a:
             assert np.abs(a[col] - b[col]).max() < 1e-6, col
