@@ -4,7 +4,8 @@
 /// Angles are never formed: an arc's ends are its centre direction rotated by +-(acos(d / 2R) +
 /// tolerance), by the cosine and sine of that sum from one square root, and the ends are ordered
 /// by a pseudo-angle (one division). atan2, acos and fmod per neighbour cost more than the rest
-/// of the detection together (perf of an overtopping step: 4% of the whole step in atan2 + acos).
+/// of the detection together (perf of an overtopping step: 6.3% of the whole step, of the arc
+/// test's 11.4%; docs/performance.md).
 #include <cpm/surface/free_surface.hpp>
 #include <algorithm>
 #include <cmath>

@@ -473,7 +473,7 @@ void Integrator::collide()
 
 PetscErrorCode Integrator::shift(Real dt)
 {
-  // Fickian shifting (Lind et al. 2012): dr = -A h^2 grad C, grad C from a Wendland kernel with
+  // Fickian shifting (Lind et al. 2012): dr = -A h^2 grad C, grad C from the Wendland kernel with
   // support r_d over every neighbour (solids included, so walls push). In the surface region
   // (surface particles and particles with a surface neighbour) only the part tangential to the
   // surface is kept, with the normal of the nearest surface particle: there the kernel sum is
@@ -482,9 +482,6 @@ PetscErrorCode Integrator::shift(Real dt)
   // The velocity is carried to the new position by a first-order Taylor term.
   ParticleStore &ps = particles;
   const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient, vol = m_prm.l0 * m_prm.l0;
-  // the Wendland C2 kernel's dW/dr / r (2D, support 2h) is -5 a t^3 / h^2 with t = 1 - r / 2h and
-  // a = 7 / (4 pi h^2): no division per neighbour
-  const Real inv_2h = 0.5 / h, grad_c = -5.0 * 7.0 / (4.0 * M_PI * h * h) / (h * h) * vol;
   const Real cap = m_prm.spec.shifting.max_fraction * m_prm.l0;
   const bool by_speed = m_prm.spec.shifting.scaling == casefile::ShiftingSpec::Scaling::velocity;
   const std::size_t n = ps.size();
@@ -496,9 +493,8 @@ PetscErrorCode Integrator::shift(Real dt)
     Real cx = 0, cy = 0;
     for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
       const std::size_t j = m_nl[k];
-      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j], t = 1.0 - dist(dx, dy) * inv_2h;
-      if (t <= 0) continue;
-      const Real g = grad_c * t * t * t;
+      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j];
+      const Real g = m_kernel.grad_over_r(dist(dx, dy)) * vol; // the number density's kernel, h = r_d / 2
       cx += g * dx, cy += g * dy;
     }
     // D = A h^2 per step, or A h |v| dt: the same displacement per distance travelled at any dt

@@ -45,15 +45,22 @@ Real lattice_number_density(Real l0, Real radius);
 /// constants formed once: it runs in the number-density loops over every neighbour, where r / h
 /// would cost a division each.
 struct Wendland {
-  Real inv_h = 0, a = 0;
+  Real inv_h = 0, a = 0, grad_c = 0;
   Wendland() = default;
-  explicit Wendland(Real h) noexcept : inv_h(1.0 / h), a(7.0 / (4.0 * M_PI * h * h)) {}
+  explicit Wendland(Real h) noexcept : inv_h(1.0 / h), a(7.0 / (4.0 * M_PI * h * h)), grad_c(-5.0 * a * inv_h * inv_h) {}
   Real operator()(Real r) const noexcept
   {
     const Real q = r * inv_h;
     if (q >= 2.0) return 0.0;
     const Real t = 1.0 - 0.5 * q;
     return a * t * t * t * t * (2.0 * q + 1.0);
+  }
+  /// dW/dr / r = -5 a t^3 / h^2 (t = 1 - q / 2): the gradient of W is this times the offset,
+  /// with no division by r.
+  Real grad_over_r(Real r) const noexcept
+  {
+    const Real t = 1.0 - 0.5 * r * inv_h;
+    return t > 0 ? grad_c * t * t * t : 0.0;
   }
 };
 /// W(r) for a single r.

@@ -141,7 +141,7 @@ private:
   std::vector<geometry::Segment> m_segments;
   Real m_dom_lo[2] = {0, 0}, m_dom_hi[2] = {0, 0};
   bool m_wendland = false;
-  geometry::Wendland m_kernel; ///< the number density's kernel (h = r_d / 2)
+  geometry::Wendland m_kernel; ///< the number density's and the shifting's kernel (h = r_d / 2)
   bool m_mid_step = false; ///< particles are at r*, m_x0/m_y0 hold r^k
   // per-step scratch, kept to avoid allocation
   std::vector<std::uint8_t> m_active, m_want, m_keep;
