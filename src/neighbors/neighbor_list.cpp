@@ -65,21 +65,32 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
   }
   const Real r2 = radius * radius;
   m_offset.assign(n_owned + 1, 0);
-  m_index.clear();
+  std::size_t n = 0; // entries so far; m_index is kept longer than that, and cut to it at the end
   for (std::size_t i = 0; i < n_owned; ++i) {
     const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
+    const long ax0 = std::max(0L, cx - 1), ax1 = std::min(g.nx - 1, cx + 1);
     const Real xi = x[i], yi = y[i];
+    std::size_t candidates = 0;
+    for (long ax = ax0; ax <= ax1; ++ax)
+      candidates += m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1] - m_cell_start[(std::size_t)(ax * g.ny + ay0)];
+    // room for every candidate, in steps of a few thousand entries (the part not used is never
+    // touched, so it costs no memory)
+    if (m_index.size() < n + candidates) m_index.resize(n + candidates + 4096);
+    std::uint32_t *out = m_index.data();
     // cells (ax, cy - 1 .. cy + 1) are consecutive: one contiguous run per column, in the
-    // same order as cell by cell
-    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax) {
+    // same order as cell by cell. Every candidate is written and kept only if within reach: a
+    // third of them are, at random, so a branch on it was mispredicted about every other time.
+    for (long ax = ax0; ax <= ax1; ++ax) {
       const std::size_t k1 = m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1];
       for (std::size_t k = m_cell_start[(std::size_t)(ax * g.ny + ay0)]; k < k1; ++k) {
         const Real dx = m_cell_x[k] - xi, dy = m_cell_y[k] - yi;
-        if (dx * dx + dy * dy < r2 && m_cell_items[k] != i) m_index.push_back(m_cell_items[k]);
+        out[n] = m_cell_items[k];
+        n += (dx * dx + dy * dy < r2) & (m_cell_items[k] != i);
       }
     }
-    m_offset[i + 1] = m_index.size();
+    m_offset[i + 1] = n;
   }
+  m_index.resize(n);
 }
 
 } // namespace cpm::neighbors

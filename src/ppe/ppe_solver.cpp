@@ -8,6 +8,59 @@
 
 namespace cpm::ppe {
 
+namespace {
+/// Sorts a row's entries by column and sums entries of the same column (a dummy's wall met
+/// again as a neighbour); returns the merged length. Insertion sort: the rows hold 20-40
+/// entries and come nearly sorted (neighbours in cell order, rows numbered in the same order);
+/// being stable, it also sums a column's duplicates in the order they were met.
+std::size_t sort_and_merge(RowEntry *e, std::size_t n) noexcept
+{
+  for (std::size_t q = 1; q < n; ++q) {
+    const RowEntry v = e[q];
+    std::size_t p = q;
+    for (; p > 0 && e[p - 1].col > v.col; --p) e[p] = e[p - 1];
+    e[p] = v;
+  }
+  std::size_t m = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    if (m > 0 && e[m - 1].col == e[q].col) e[m - 1].val += e[q].val;
+    else e[m++] = e[q];
+  }
+  return m;
+}
+
+/// Appends one row (sorted, merged) to a split CSR: columns in [lo, hi) to the local block
+/// (renumbered from 0), the others to the off-process block. Entries with |a| < cut, other
+/// than the diagonal at column `self`, are lumped into the diagonal instead (cut 0: none are).
+void append_block_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, PetscScalar cut, std::vector<PetscInt> &di, std::vector<PetscInt> &dj,
+                      std::vector<PetscScalar> &da, std::vector<PetscInt> &oi, std::vector<PetscInt> &oj, std::vector<PetscScalar> &oa, PetscInt self = -1)
+{
+  std::size_t diag_at = 0;
+  PetscScalar lumped = 0;
+  // local entries first, then the off-process ones, each in column order (the lumped sum in
+  // that order too)
+  for (std::size_t q = 0; q < n; ++q) {
+    if (e[q].col < lo || e[q].col >= hi) continue;
+    if (e[q].col == self) diag_at = da.size();
+    else if (std::fabs(e[q].val) < cut) {
+      lumped += e[q].val;
+      continue;
+    }
+    dj.push_back(e[q].col - lo), da.push_back(e[q].val);
+  }
+  for (std::size_t q = 0; q < n; ++q) {
+    if (e[q].col >= lo && e[q].col < hi) continue;
+    if (std::fabs(e[q].val) < cut) {
+      lumped += e[q].val;
+      continue;
+    }
+    oj.push_back(e[q].col), oa.push_back(e[q].val);
+  }
+  if (self >= 0) da[diag_at] += lumped; // every row has its diagonal
+  di.push_back((PetscInt)dj.size()), oi.push_back((PetscInt)oj.size());
+}
+} // namespace
+
 PpeSolver::~PpeSolver()
 {
   // Destruction is collective: every rank owns one solver and destroys it in the same scope.
@@ -132,10 +185,15 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   m_rhs.assign(m_n_local, 0.0);
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
+  // one row's entries, written by index: a row has at most its neighbours and its diagonal
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) longest = std::max(longest, nl.end(i) - nl.begin(i));
+  if (m_rowbuf.size() < longest + 1) m_rowbuf.resize(longest + 1);
+  RowEntry *const e = m_rowbuf.data();
   PetscInt r = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0) continue;
-    m_rowbuf.clear();
+    std::size_t len = 0;
     Real diag = 0, rhs = -source[i];
     Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
     walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
@@ -156,7 +214,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
         if ((Kind)ps.kind[j] != Kind::fluid) continue;
         const Real w = scale * wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
         rhs += w * rho0 * (ex * (ps.x[i] - ps.x[j]) + ey * (ps.y[i] - ps.y[j]));
-        if (ps.row[j] >= 0) m_rowbuf.emplace_back(ps.row[j], -w);
+        if (ps.row[j] >= 0) e[len++] = {ps.row[j], -w};
       }
       diag = scale;
     } else
@@ -170,25 +228,23 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
         Real dx_, dy_;
         walls.effective_gravity(ps.body[j], gx, gy, &dx_, &dy_);
         rhs += L * rho0 * (dx_ * (ps.x[j] - ps.x[w]) + dy_ * (ps.y[j] - ps.y[w]));
-        if (ps.row[w] >= 0) m_rowbuf.emplace_back(ps.row[w], -L);
+        if (ps.row[w] >= 0) e[len++] = {ps.row[w], -L};
       } else if (ps.row[j] >= 0) {
-        m_rowbuf.emplace_back(ps.row[j], -L);
+        e[len++] = {ps.row[j], -L};
       }
     }
-    m_rowbuf.emplace_back(ps.row[i], diag);
-    std::sort(m_rowbuf.begin(), m_rowbuf.end(), [](const auto &a, const auto &b) { return a.first < b.first; });
-    for (std::size_t q = 0; q < m_rowbuf.size(); ++q) {
-      const PetscInt c = m_rowbuf[q].first;
-      const bool local = c >= col_lo && c < col_hi;
-      std::vector<PetscInt> &J = local ? m_dj : m_oj;
-      std::vector<PetscScalar> &A = local ? m_da : m_oa;
-      const std::size_t row_start = local ? (std::size_t)m_di.back() : (std::size_t)m_oi.back();
-      const PetscInt key = local ? c - col_lo : c;
-      if (J.size() > row_start && J.back() == key) A.back() += m_rowbuf[q].second; // a column met twice (a dummy's wall)
-      else J.push_back(key), A.push_back(m_rowbuf[q].second);
+    e[len++] = {ps.row[i], diag};
+    len = sort_and_merge(e, len);
+    append_block_row(e, len, col_lo, col_hi, 0, m_di, m_dj, m_da, m_oi, m_oj, m_oa);
+    if (sparsify) {
+      // the preconditioner's row: off-diagonals below m_drop_tol times the row's largest are
+      // lumped into the diagonal, so that the row sum stays
+      const PetscInt self = ps.row[i];
+      PetscScalar big = 0;
+      for (std::size_t q = 0; q < len; ++q)
+        if (e[q].col != self) big = std::max(big, std::fabs(e[q].val));
+      append_block_row(e, len, col_lo, col_hi, m_drop_tol * big, m_pdi, m_pdj, m_pda, m_poi, m_poj, m_poa, self);
     }
-    m_di.push_back((PetscInt)m_dj.size()), m_oi.push_back((PetscInt)m_oj.size());
-    if (sparsify) append_preconditioning_row(r); // while the row is still in cache
     m_rhs[r++] = rhs;
   }
   if (old_local >= 0) {
@@ -217,33 +273,6 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-void PpeSolver::append_preconditioning_row(PetscInt r)
-{
-  PetscScalar big = 0, lumped = 0;
-  for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q)
-    if (m_dj[q] != r) big = std::max(big, std::fabs(m_da[q]));
-  for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) big = std::max(big, std::fabs(m_oa[q]));
-  const PetscScalar cut = m_drop_tol * big;
-  std::size_t diag_at = 0;
-  for (PetscInt q = m_di[r]; q < m_di[r + 1]; ++q) {
-    if (m_dj[q] == r) diag_at = m_pdj.size();
-    else if (std::fabs(m_da[q]) < cut) {
-      lumped += m_da[q];
-      continue;
-    }
-    m_pdj.push_back(m_dj[q]), m_pda.push_back(m_da[q]);
-  }
-  for (PetscInt q = m_oi[r]; q < m_oi[r + 1]; ++q) {
-    if (std::fabs(m_oa[q]) < cut) {
-      lumped += m_oa[q];
-      continue;
-    }
-    m_poj.push_back(m_oj[q]), m_poa.push_back(m_oa[q]);
-  }
-  m_pda[diag_at] += lumped; // every row has its diagonal
-  m_pdi.push_back((PetscInt)m_pdj.size()), m_poi.push_back((PetscInt)m_poj.size());
 }
 
 PetscErrorCode PpeSolver::load_guess(const particles::ParticleStore &ps)

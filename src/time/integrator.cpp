@@ -498,9 +498,9 @@ PetscErrorCode Integrator::shift(Real dt)
       cx += g * dx, cy += g * dy;
     }
     // D = A h^2 per step, or A h |v| dt: the same displacement per distance travelled at any dt
-    const Real D = by_speed ? A * h * std::hypot(ps.u[i], ps.v[i]) * dt : A * h * h;
+    const Real D = by_speed ? A * h * dist(ps.u[i], ps.v[i]) * dt : A * h * h;
     m_dx[i] = -D * cx, m_dy[i] = -D * cy;
-    const Real c = std::hypot(cx, cy);
+    const Real c = dist(cx, cy);
     if (ps.free_surface[i] && c > 0) m_sn_x[i] = -cx / c, m_sn_y[i] = -cy / c;
   }
   if (m_prm.spec.shifting.surface_tangential) PetscCall(m_halo.update({&m_sn_x, &m_sn_y}));
@@ -523,7 +523,7 @@ PetscErrorCode Integrator::shift(Real dt)
         sx -= sn * nx, sy -= sn * ny;
       }
     }
-    const Real s = std::hypot(sx, sy);
+    const Real s = dist(sx, sy);
     if (s > cap) sx *= cap / s, sy *= cap / s;
     m_dx[i] = sx, m_dy[i] = sy;
   }
@@ -683,7 +683,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
 
   Real vmax = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (is_fluid(ps, i)) vmax = std::max(vmax, std::hypot(ps.u[i], ps.v[i]));
+    if (is_fluid(ps, i)) vmax = std::max(vmax, dist(ps.u[i], ps.v[i]));
   PetscCallMPI(MPI_Allreduce(&vmax, &ctx.v_max, 1, MPIU_REAL, MPI_MAX, m_comm));
   ctx.t += dt;
   ++ctx.step;
@@ -712,7 +712,7 @@ PetscErrorCode Integrator::choose_dt(StepContext &ctx) const
       std::ostringstream msg;
       bool mine = false;
       for (std::size_t i = 0; i < ps.n_owned && !mine; ++i)
-        if (is_fluid(ps, i) && std::hypot(ps.u[i], ps.v[i]) >= ctx.v_max) {
+        if (is_fluid(ps, i) && dist(ps.u[i], ps.v[i]) >= ctx.v_max) {
           mine = true;
           msg << "time step collapsed at step " << ctx.step << ", t = " << ctx.t << ": dt = " << ctx.dt << " < 1e-3 time.dt, |v| = " << ctx.v_max
               << " m/s at particle " << ps.gid[i] << " (x = " << ps.x[i] << ", y = " << ps.y[i] << "): the flow has blown up";

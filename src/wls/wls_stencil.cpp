@@ -50,6 +50,33 @@ Real inverse_spd(const Eigen::Matrix<Real, 5, 5> &M, Eigen::Matrix<Real, 5, 5> *
   return 1.0 / (norm_m * norm_c);
 }
 
+/// The lower triangle (15 of 25 entries; M is symmetric and inverse_spd reads only that) of
+/// M = sum_k w_k^2 P_k P_k^T, P = (h, k, h^2/2, h k, k^2/2), over one particle's entries; returns
+/// how many have w > 0 (a zero weight adds nothing). The sums are named scalars: accumulated into
+/// Eigen's M in place, they lived on the stack and every entry's update waited on the previous
+/// one's store (perf: a third of the stencil time in two store-forwarding stalls).
+int accumulate_moments(const Real *H, const Real *K, const Real *W, std::size_t n, Eigen::Matrix<Real, 5, 5> *M) noexcept
+{
+  Real m00 = 0, m10 = 0, m11 = 0, m20 = 0, m21 = 0, m22 = 0, m30 = 0, m31 = 0, m32 = 0, m33 = 0, m40 = 0, m41 = 0, m42 = 0, m43 = 0, m44 = 0;
+  int count = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    const Real h = H[q], kk = K[q], w2 = W[q] * W[q];
+    const Real p2 = 0.5 * h * h, p3 = h * kk, p4 = 0.5 * kk * kk;
+    const Real a0 = w2 * h, a1 = w2 * kk, a2 = w2 * p2, a3 = w2 * p3, a4 = w2 * p4;
+    m00 += a0 * h;
+    m10 += a1 * h, m11 += a1 * kk;
+    m20 += a2 * h, m21 += a2 * kk, m22 += a2 * p2;
+    m30 += a3 * h, m31 += a3 * kk, m32 += a3 * p2, m33 += a3 * p3;
+    m40 += a4 * h, m41 += a4 * kk, m42 += a4 * p2, m43 += a4 * p3, m44 += a4 * p4;
+    count += W[q] > 0;
+  }
+  auto &m = *M;
+  m(0, 0) = m00, m(1, 0) = m10, m(1, 1) = m11, m(2, 0) = m20, m(2, 1) = m21, m(2, 2) = m22;
+  m(3, 0) = m30, m(3, 1) = m31, m(3, 2) = m32, m(3, 3) = m33;
+  m(4, 0) = m40, m(4, 1) = m41, m(4, 2) = m42, m(4, 3) = m43, m(4, 4) = m44;
+  return count;
+}
+
 } // namespace
 
 Real weight(Weight kind, Real r, Real rd) noexcept
@@ -89,24 +116,12 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
     const bool first_only = want[i] == 2;
     Mat5 M = Mat5::Zero();
     Eigen::Matrix<Real, 2, 2> M1 = Eigen::Matrix<Real, 2, 2>::Zero();
-    int count = 0;
     for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
       const std::size_t j = nl[k];
       const Real h = (x[j] - x[i]) * inv, kk = (y[j] - y[i]) * inv;
       m_h[k - b] = h, m_k[k - b] = kk, m_w[k - b] = active[k] ? weight(prm.weight, dist(h, kk) * prm.l0, rd) : 0.0;
     }
-    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-      const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
-      if (w <= 0) continue;
-      // the lower triangle only (15 of 25 products): M is symmetric, and inverse_spd reads only
-      // that; Eigen's selfAdjointView rankUpdate measured slower than this at 5x5
-      const Real w2 = w * w, P[5] = {h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk};
-      for (int a = 0; a < 5; ++a) {
-        const Real wa = w2 * P[a];
-        for (int b = 0; b <= a; ++b) M(a, b) += wa * P[b];
-      }
-      ++count;
-    }
+    const int count = accumulate_moments(m_h.data(), m_k.data(), m_w.data(), nl.end(i) - b, &M);
     Mat5 C;
     if (count >= prm.min_neighbors && !first_only && inverse_spd(M, &C) >= prm.rcond_min) {
       // C is symmetric: f_x, f_y and the Laplacian take its columns 0, 1 and 2 + 4

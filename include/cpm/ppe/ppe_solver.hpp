@@ -38,6 +38,12 @@ struct WallRowMode {
   Real radius = 0;
 };
 
+/// One entry of a PPE row: global column and coefficient.
+struct RowEntry {
+  PetscInt col;
+  PetscScalar val;
+};
+
 class PpeSolver {
 public:
   PpeSolver() = default;
@@ -101,13 +107,12 @@ private:
   Mat m_P = nullptr;
   std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;
   std::vector<PetscScalar> m_pda, m_poa;
-  void append_preconditioning_row(PetscInt r); ///< row r of m_P from row r of the PPE matrix
   // The matrix's own storage: the local ("diagonal") block with local columns and the
   // off-process block with global ones, handed to PETSc without a copy, so they must outlive
   // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).
   std::vector<PetscInt> m_di, m_dj, m_oi, m_oj;
   std::vector<PetscScalar> m_da, m_oa, m_rhs;
-  std::vector<std::pair<PetscInt, PetscScalar>> m_rowbuf;
+  std::vector<RowEntry> m_rowbuf; ///< one row's entries, before they are sorted into the blocks
 };
 
 } // namespace cpm::ppe
