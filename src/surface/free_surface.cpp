@@ -82,7 +82,8 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
   // rotated back by sigma = pi/2 - shrink to 2 sigma past it
   const Real cos_sig = std::sin(prm.sector_shrink), sin_sig = std::cos(prm.sector_shrink);
   const Real L_wall = pseudo_angle(cos_sig * cos_sig - sin_sig * sin_sig, 2 * sin_sig * cos_sig);
-  Real s[max_intervals], e[max_intervals];
+  Real s[max_intervals], e[max_intervals], cdx[max_intervals], cdy[max_intervals], cd2[max_intervals];
+  bool cfluid[max_intervals];
   for (std::size_t i = 0; i < n; ++i) {
     flag[i] = 0;
     const auto ki = (Kind)kind[i];
@@ -91,19 +92,27 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
     // (wall normals are unit vectors, made so by the particle generation)
     Real rc = 1, rs = 0, L = full_turn;
     if (ki == Kind::wall) rc = nx[i] * cos_sig + ny[i] * sin_sig, rs = ny[i] * cos_sig - nx[i] * sin_sig, L = L_wall;
-    int m = 0, fluid_near = 0;
-    for (std::size_t k = nl.begin(i); k < nl.end(i) && m < max_intervals - 1; ++k) {
+    // the neighbours within 2R first, kept without a branch: about 60% of a row are, in no
+    // order a branch predictor could learn
+    int c = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && c < max_intervals; ++k) {
       const std::size_t j = nl[k];
       const Real dx = x[j] - x[i], dy = y[j] - y[i], d2 = dx * dx + dy * dy;
-      if (d2 >= twoR2 || d2 <= 0) continue;
+      cdx[c] = dx, cdy[c] = dy, cd2[c] = d2, cfluid[c] = (Kind)kind[j] == Kind::fluid;
+      c += (d2 < twoR2) & (d2 > 0);
+    }
+    int m = 0, fluid_near = 0;
+    for (int q = 0; q < c && m < max_intervals - 1; ++q) {
+      const Real dx = cdx[q], dy = cdy[q], d2 = cd2[q];
+      const bool fluid = cfluid[q];
       // fluid in front of the wall (its inward half-space, with a quarter-l0 margin)
-      fluid_near += (Kind)kind[j] == Kind::fluid && dx * nx[i] + dy * ny[i] > -0.25 * prm.radius;
+      fluid_near += fluid && dx * nx[i] + dy * ny[i] > -0.25 * prm.radius;
       const Real d = std::sqrt(d2);
       // A wall's circle is covered by fluid; solid neighbours count only when they are not the
       // adjacent particles of the same wall line: those would cover the contact-line particle
       // from above (method.md section 9, fix 2), while the diagonal ones close the sector next
       // to a corner that fluid alone can never cover.
-      if (ki == Kind::wall && (Kind)kind[j] != Kind::fluid && d < prm.solid_cover_min) continue;
+      if (ki == Kind::wall && !fluid && d < prm.solid_cover_min) continue;
       const Ends a = arc_ends(dx, dy, d, inv_twoR, cos_tol, sin_tol);
       // rotate by minus the sector's start direction (rc, rs), so the sector starts at 0
       add_interval(pseudo_angle(a.sx * rc + a.sy * rs, a.sy * rc - a.sx * rs), pseudo_angle(a.ex * rc + a.ey * rs, a.ey * rc - a.ex * rs), s, e, m);
