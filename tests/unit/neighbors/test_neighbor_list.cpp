@@ -7,22 +7,47 @@
 
 using namespace cpm;
 
+namespace {
+void expect_brute_force(const neighbors::NeighborList &nl, const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, Real r)
+{
+  std::size_t entries = 0;
+  for (std::size_t i = 0; i < n_owned; ++i) {
+    std::vector<std::size_t> got;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) got.push_back(nl[k]);
+    std::vector<std::size_t> want;
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (j != i && std::hypot(x[j] - x[i], y[j] - y[i]) < r) want.push_back(j);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "particle " << i;
+    entries += want.size();
+  }
+  EXPECT_EQ(nl.size(), entries) << "the list holds exactly the neighbours, no spare entries";
+}
+} // namespace
+
 TEST(NeighborList, MatchesBruteForce)
 {
   std::mt19937 rng(2);
   std::uniform_real_distribution<Real> U(0, 1);
   std::vector<Real> x(2000), y(2000);
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = U(rng), y[i] = 0.3 * U(rng);
-  const std::size_t n_owned = 1500;
   neighbors::NeighborList nl;
-  nl.build(x, y, n_owned, x.size(), 0.04);
-  for (std::size_t i = 0; i < n_owned; ++i) {
-    std::vector<std::size_t> got;
-    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) got.push_back(nl[k]);
-    std::vector<std::size_t> want;
-    for (std::size_t j = 0; j < x.size(); ++j)
-      if (j != i && std::hypot(x[j] - x[i], y[j] - y[i]) < 0.04) want.push_back(j);
-    std::sort(got.begin(), got.end());
-    ASSERT_EQ(got, want) << "particle " << i;
+  nl.build(x, y, 1500, x.size(), 0.04);
+  expect_brute_force(nl, x, y, 1500, 0.04);
+}
+
+TEST(NeighborList, RebuiltSmallerAndLargerStaysExact)
+{
+  // the list keeps its storage between builds (one build a step): a smaller set after a larger
+  // one, then a denser one, must each give exactly their own neighbours
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> U(0, 1);
+  neighbors::NeighborList nl;
+  for (const std::size_t n : {2000, 300, 4000}) {
+    std::vector<Real> x(n), y(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = U(rng), y[i] = 0.3 * U(rng);
+    const std::size_t n_owned = n * 3 / 4;
+    nl.build(x, y, n_owned, n, 0.04);
+    expect_brute_force(nl, x, y, n_owned, 0.04);
   }
 }
