@@ -32,12 +32,19 @@ Grid make_grid(const std::vector<Real> &x, const std::vector<Real> &y, std::size
 
 void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm)
 {
+  // a counting sort by cell: stable, so the same order as a stable sort by cell key, in linear
+  // time and without allocating once the buffers have grown
   Grid g = make_grid(x, y, n, cell);
-  std::vector<long> key(n);
-  for (std::size_t i = 0; i < n; ++i) key[i] = g.cx(x[i]) * g.ny + g.cy(y[i]);
+  const std::size_t ncell = (std::size_t)(g.nx * g.ny);
+  m_cell_start.assign(ncell + 1, 0);
+  m_cell_of.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    m_cell_of[i] = (std::uint32_t)(g.cx(x[i]) * g.ny + g.cy(y[i]));
+    ++m_cell_start[m_cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
   perm.resize(n);
-  std::iota(perm.begin(), perm.end(), 0);
-  std::stable_sort(perm.begin(), perm.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  for (std::size_t i = 0; i < n; ++i) perm[m_cell_start[m_cell_of[i]]++] = i;
 }
 
 void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius)

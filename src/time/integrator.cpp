@@ -202,7 +202,7 @@ PetscErrorCode Integrator::decompose(StepContext *ctx)
   if (ctx) PetscCall(balance(*ctx));
   PetscCall(decomp::migrate(m_comm, m_slabs, ps, &moved));
   if (ctx) ctx->n_moved = moved;
-  neighbors::NeighborList::cell_order(ps.x, ps.y, ps.n_owned, m_prm.r_d, m_perm);
+  m_nl.cell_order(ps.x, ps.y, ps.n_owned, m_prm.r_d, m_perm);
   ps.permute_owned(m_perm);
   PetscCall(m_halo.build(m_comm, m_slabs, m_prm.halo_width, ps));
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -22,8 +22,9 @@ public:
   std::size_t operator[](std::size_t k) const { return m_index[k]; }
   const std::vector<std::size_t> &offsets() const { return m_offset; }
   Real radius() const { return m_radius; }
-  /// Owned particles in cell order (x-major), for locality and PPE bandwidth.
-  static void cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm);
+  /// Owned particles in cell order (x-major; within a cell in their present order), for
+  /// locality and PPE bandwidth. Uses the list's cell buffers as scratch: call before build().
+  void cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm);
 
 private:
   Real m_radius = 0;

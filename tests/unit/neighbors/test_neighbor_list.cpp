@@ -51,3 +51,26 @@ TEST(NeighborList, RebuiltSmallerAndLargerStaysExact)
     expect_brute_force(nl, x, y, n_owned, 0.04);
   }
 }
+
+TEST(NeighborList, CellOrderIsAStableSortByCell)
+{
+  // x-major cells of side `cell` from the lowest x and y; within a cell, the present order
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> U(0, 1);
+  neighbors::NeighborList nl;
+  const Real cell = 0.05;
+  for (const std::size_t n : {1500, 200, 3000}) {
+    std::vector<Real> x(n), y(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = 2 * U(rng) - 0.5, y[i] = 0.4 * U(rng) + 0.1;
+    std::vector<std::size_t> perm;
+    nl.cell_order(x, y, n, cell, perm);
+    const Real x0 = *std::min_element(x.begin(), x.end()), y0 = *std::min_element(y.begin(), y.end());
+    const long ny = (long)std::floor((*std::max_element(y.begin(), y.end()) - y0) / cell) + 1;
+    std::vector<long> key(n);
+    for (std::size_t i = 0; i < n; ++i) key[i] = (long)std::floor((x[i] - x0) / cell) * ny + (long)std::floor((y[i] - y0) / cell);
+    std::vector<std::size_t> want(n);
+    for (std::size_t i = 0; i < n; ++i) want[i] = i;
+    std::stable_sort(want.begin(), want.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+    ASSERT_EQ(perm, want) << n << " particles";
+  }
+}
