@@ -3,7 +3,6 @@
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 namespace cpm::neighbors {
 
@@ -28,21 +27,26 @@ Grid make_grid(const std::vector<Real> &x, const std::vector<Real> &y, std::size
   g.ny = std::max(1L, (long)std::floor((ymax - ymin) / cell) + 1);
   return g;
 }
+/// Each particle's cell, and where each cell's run starts in cell order (start[c] .. start[c + 1]).
+void bin(const Grid &g, const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, std::vector<std::uint32_t> &cell_of,
+         std::vector<std::size_t> &start)
+{
+  const std::size_t ncell = (std::size_t)(g.nx * g.ny);
+  start.assign(ncell + 1, 0);
+  cell_of.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    cell_of[j] = (std::uint32_t)(g.cx(x[j]) * g.ny + g.cy(y[j]));
+    ++start[cell_of[j] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
+}
 } // namespace
 
 void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm)
 {
   // a counting sort by cell: stable, so the same order as a stable sort by cell key, in linear
   // time and without allocating once the buffers have grown
-  Grid g = make_grid(x, y, n, cell);
-  const std::size_t ncell = (std::size_t)(g.nx * g.ny);
-  m_cell_start.assign(ncell + 1, 0);
-  m_cell_of.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    m_cell_of[i] = (std::uint32_t)(g.cx(x[i]) * g.ny + g.cy(y[i]));
-    ++m_cell_start[m_cell_of[i] + 1];
-  }
-  for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+  bin(make_grid(x, y, n, cell), x, y, n, m_cell_of, m_cell_start);
   perm.resize(n);
   for (std::size_t i = 0; i < n; ++i) perm[m_cell_start[m_cell_of[i]]++] = i;
 }
@@ -50,15 +54,8 @@ void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real
 void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius)
 {
   m_radius = radius;
-  Grid g = make_grid(x, y, n_total, radius);
-  const std::size_t ncell = (std::size_t)(g.nx * g.ny);
-  m_cell_start.assign(ncell + 1, 0);
-  m_cell_of.resize(n_total);
-  for (std::size_t j = 0; j < n_total; ++j) {
-    m_cell_of[j] = (std::uint32_t)(g.cx(x[j]) * g.ny + g.cy(y[j]));
-    ++m_cell_start[m_cell_of[j] + 1];
-  }
-  for (std::size_t c = 0; c < ncell; ++c) m_cell_start[c + 1] += m_cell_start[c];
+  const Grid g = make_grid(x, y, n_total, radius);
+  bin(g, x, y, n_total, m_cell_of, m_cell_start);
   // the particles by cell, with their coordinates alongside: the search below reads them
   // sequentially, not through the index
   m_cell_items.resize(n_total), m_cell_x.resize(n_total), m_cell_y.resize(n_total);
