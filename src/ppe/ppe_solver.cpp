@@ -3,6 +3,8 @@
 #include <cpm/core/events.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
 #include <algorithm>
+#include <cassert>
+#include <cstdint>
 #include <cmath>
 #include <string>
 
@@ -35,7 +37,8 @@ std::size_t sort_and_merge(RowEntry *e, std::size_t n) noexcept
 void append_block_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, PetscScalar cut, std::vector<PetscInt> &di, std::vector<PetscInt> &dj,
                       std::vector<PetscScalar> &da, std::vector<PetscInt> &oi, std::vector<PetscInt> &oj, std::vector<PetscScalar> &oa, PetscInt self = -1)
 {
-  std::size_t diag_at = 0;
+  assert(cut == 0 || self >= 0); // lumping needs the diagonal to take the sum
+  std::size_t diag_at = SIZE_MAX;
   PetscScalar lumped = 0;
   // local entries first, then the off-process ones, each in column order (the lumped sum in
   // that order too)
@@ -56,7 +59,10 @@ void append_block_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi
     }
     oj.push_back(e[q].col), oa.push_back(e[q].val);
   }
-  if (self >= 0) da[diag_at] += lumped; // every row has its diagonal
+  if (self >= 0) {
+    assert(diag_at != SIZE_MAX); // every row has its diagonal
+    da[diag_at] += lumped;
+  }
   di.push_back((PetscInt)dj.size()), oi.push_back((PetscInt)oj.size());
 }
 } // namespace

@@ -92,7 +92,7 @@ void detect(const std::vector<Real> &x, const std::vector<Real> &y, const std::v
     // (wall normals are unit vectors, made so by the particle generation)
     Real rc = 1, rs = 0, L = full_turn;
     if (ki == Kind::wall) rc = nx[i] * cos_sig + ny[i] * sin_sig, rs = ny[i] * cos_sig - nx[i] * sin_sig, L = L_wall;
-    // the neighbours within 2R first, kept without a branch: about 60% of a row are, in no
+    // the neighbours within 2R first, kept without a branch: about 40% of a row are, in no
     // order a branch predictor could learn
     int c = 0;
     for (std::size_t k = nl.begin(i); k < nl.end(i) && c < max_intervals; ++k) {

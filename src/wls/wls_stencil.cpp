@@ -54,13 +54,14 @@ Real inverse_spd(const Eigen::Matrix<Real, 5, 5> &M, Eigen::Matrix<Real, 5, 5> *
 /// M = sum_k w_k^2 P_k P_k^T, P = (h, k, h^2/2, h k, k^2/2), over one particle's entries; returns
 /// how many have w > 0 (a zero weight adds nothing). The sums are named scalars: accumulated into
 /// Eigen's M in place, they lived on the stack and every entry's update waited on the previous
-/// one's store (perf: a third of the stencil time in two store-forwarding stalls).
+/// one's store (perf: the two hottest instructions of the fit, 13% of its samples, were such
+/// stalls; the stencils 17% faster without them).
 int accumulate_moments(const Real *H, const Real *K, const Real *W, std::size_t n, Eigen::Matrix<Real, 5, 5> *M) noexcept
 {
   Real m00 = 0, m10 = 0, m11 = 0, m20 = 0, m21 = 0, m22 = 0, m30 = 0, m31 = 0, m32 = 0, m33 = 0, m40 = 0, m41 = 0, m42 = 0, m43 = 0, m44 = 0;
   int count = 0;
   for (std::size_t q = 0; q < n; ++q) {
-    const Real h = H[q], kk = K[q], w2 = W[q] * W[q];
+    const Real w = W[q] > 0 ? W[q] : 0, h = H[q], kk = K[q], w2 = w * w; // a select: a quartic weight can round below 0
     const Real p2 = 0.5 * h * h, p3 = h * kk, p4 = 0.5 * kk * kk;
     const Real a0 = w2 * h, a1 = w2 * kk, a2 = w2 * p2, a3 = w2 * p3, a4 = w2 * p4;
     m00 += a0 * h;

@@ -23,7 +23,8 @@ public:
   const std::vector<std::size_t> &offsets() const { return m_offset; }
   Real radius() const { return m_radius; }
   /// Owned particles in cell order (x-major; within a cell in their present order), for
-  /// locality and PPE bandwidth. Uses the list's cell buffers as scratch: call before build().
+  /// locality and PPE bandwidth. Overwrites the list's cell buffers (build() remakes them); the
+  /// rows are untouched.
   void cell_order(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n, Real cell, std::vector<std::size_t> &perm);
 
 private:

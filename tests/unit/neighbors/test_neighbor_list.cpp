@@ -74,3 +74,22 @@ TEST(NeighborList, CellOrderIsAStableSortByCell)
     ASSERT_EQ(perm, want) << n << " particles";
   }
 }
+
+TEST(NeighborList, BuildAfterCellOrderOnTheSameObject)
+{
+  // the integrator's order: cell_order (which reuses the cell buffers) on the owned particles,
+  // then build over owned + ghosts with a different grid
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> U(0, 1);
+  const std::size_t n = 2500, n_owned = 2000;
+  std::vector<Real> x(n), y(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = U(rng), y[i] = 0.3 * U(rng);
+  neighbors::NeighborList nl;
+  nl.build(x, y, n_owned, n, 0.04); // a previous step's list
+  std::vector<std::size_t> perm;
+  nl.cell_order(x, y, n_owned, 0.031, perm);
+  std::vector<Real> px(x), py(y);
+  for (std::size_t k = 0; k < n_owned; ++k) px[k] = x[perm[k]], py[k] = y[perm[k]];
+  nl.build(px, py, n_owned, n, 0.04);
+  expect_brute_force(nl, px, py, n_owned, 0.04);
+}
