@@ -234,6 +234,17 @@ def _dot_size(n: int) -> float:
     return float(np.clip(3.0e4 / max(n, 1), 0.3, 12.0))
 
 
+def _visible(pos: np.ndarray, xlim: Optional[Tuple[float, float]], ylim: Optional[Tuple[float, float]]) -> int:
+    """How many particles fall inside the axis limits: a zoomed view's dots are sized by these,
+    not by the whole flume's count (at l0 = 0.005 those dots vanished)."""
+    inside = np.ones(len(pos), dtype=bool)
+    if xlim is not None:
+        inside &= (pos[:, 0] >= xlim[0]) & (pos[:, 0] <= xlim[1])
+    if ylim is not None:
+        inside &= (pos[:, 1] >= ylim[0]) & (pos[:, 1] <= ylim[1])
+    return int(np.count_nonzero(inside))
+
+
 def plot_snapshot(snap: Snapshot, out: str, field: str = "pressure",
                   xlim: Optional[Tuple[float, float]] = None, ylim: Optional[Tuple[float, float]] = None,
                   title: Optional[str] = None, clim: Optional[Tuple[float, float]] = None) -> str:
@@ -267,7 +278,7 @@ def plot_snapshot(snap: Snapshot, out: str, field: str = "pressure",
     label, cmap_name = SNAPSHOT_FIELDS[field]
     values = snapshot_field(snap, field)
     pos = snap.position
-    s = _dot_size(len(pos))
+    s = _dot_size(_visible(pos, xlim, ylim))
     fig, ax = plt.subplots(figsize=(8, 5))
     if field in ("kind", "owner_rank", "gid") or snap.kind is None:
         colored = np.ones(len(pos), dtype=bool)

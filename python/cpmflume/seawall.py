@@ -115,6 +115,70 @@ def nearest_snapshot(run: Run, t: float) -> int:
     return int(np.nanargmin(np.abs(np.asarray(times) - t)))
 
 
+def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
+                  xlim=(10.2, 11.4), ylim=(0.1, 0.5)) -> Optional[str]:
+    """Particles coloured by pressure at `frames` snapshots spread evenly over [t0, t1] (the
+    nearest to each time, each used once), on one colour scale, two columns. None when the run
+    has fewer than four distinct snapshots in that interval."""
+    import h5py
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import _dot_size, _visible
+
+    files = run.snapshot_files()
+    times = []
+    for f in files:
+        with h5py.File(f, "r") as h:
+            times.append(float(h.attrs.get("time", np.nan)))
+    times = np.asarray(times)
+    picks = []
+    for t in np.linspace(t0, t1, frames):
+        i = int(np.nanargmin(np.abs(times - t)))
+        if t0 - 0.5 * (t1 - t0) / frames <= times[i] <= t1 + 0.5 * (t1 - t0) / frames and i not in picks:
+            picks.append(i)
+    if len(picks) < 4:
+        return None
+    snaps = [run.snapshot(i) for i in picks]
+
+    def window(s):
+        pos = s.position
+        return (pos[:, 0] >= xlim[0]) & (pos[:, 0] <= xlim[1]) & (pos[:, 1] >= ylim[0]) & (pos[:, 1] <= ylim[1])
+
+    vals = np.concatenate([np.asarray(s.field("pressure"))[(s.kind == 0) & window(s)] for s in snaps])
+    vmin, vmax = (0.0, float(np.percentile(vals, 99.5))) if len(vals) else (None, None)
+    rows = (len(snaps) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 2.3 * rows + 0.6), squeeze=False, sharex=True, sharey=True)
+    sc = None
+    for ax, s in zip(axes.flat, snaps):
+        pos, fluid = s.position, s.kind == 0
+        size = _dot_size(_visible(pos, xlim, ylim)) * 0.5  # half-width panels
+        ax.scatter(pos[~fluid, 0], pos[~fluid, 1], s=size, c="0.6", linewidths=0)
+        sc = ax.scatter(pos[fluid, 0], pos[fluid, 1], s=size, c=np.asarray(s.field("pressure"))[fluid], cmap="viridis",
+                        vmin=vmin, vmax=vmax, linewidths=0)
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*ylim)
+        ax.set_aspect("equal")
+        ax.set_title("t = %.2f s (t_lab = %.2f s)" % (s.time, s.time - run_t0(run)), fontsize="small")
+    for ax in list(axes.flat)[len(snaps):]:
+        ax.set_visible(False)
+    if sc is not None:
+        fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.8, label="pressure [Pa]")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def run_t0(run: Run) -> float:
+    """t - t_lab: the simulation time at which the theoretical crest passes g1 (0 if unknown)."""
+    s = run.series
+    if "t_lab" in s and len(s["t"]):
+        return float(s["t"][0] - s["t_lab"][0])
+    return 0.0
+
+
 def plot_seawall(runs: Sequence[Run], outdir: str, labels: Optional[Sequence[str]] = None,
                  snapshots: bool = True) -> List[str]:
     """Gauges, dynamic pressures, forces and overtopping on the lab clock (one figure each), and
@@ -163,4 +227,11 @@ def plot_seawall(runs: Sequence[Run], outdir: str, labels: Optional[Sequence[str
             plot_snapshot(snap, path, field="pressure", xlim=(10.2, 11.4), ylim=(0.1, 0.5),
                           title=f"{name}: t = {snap.time:.2f} s, pressure [Pa]")
             written.append(path)
+        m = moments(run)
+        if "breaker" in m:
+            # from before the breaker to after the lee-side jet (or 1 s past the impact)
+            t1 = max(m.get("lee_jet", m["impact"]), m["impact"]) + 0.25
+            path = plot_sequence(run, m["breaker"] - 0.25, t1, os.path.join(outdir, "snapshot_sequence.png"))
+            if path:
+                written.append(path)
     return written

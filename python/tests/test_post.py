@@ -546,3 +546,52 @@ def test_sloshing_period_survives_a_split_minimum(tmp_path):
     got = validation.period_from_energy(run)
     assert got["minima"] == 6
     assert abs(got["period"] - period) / period < 0.005, got
+
+
+# ----------------------------------------------------------------------------------------------
+# seawall figures
+
+
+def test_visible_counts_only_the_particles_in_the_window():
+    pos = np.array([[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [2.0, 0.5]])
+    assert plots._visible(pos, None, None) == 4
+    assert plots._visible(pos, (0.2, 1.5), None) == 2
+    assert plots._visible(pos, (0.2, 1.5), (0.6, 2.0)) == 1
+
+
+def _seawall_run(tmp_path, snap_times):
+    """A synthetic run whose peak landward force is at t = 0.5 and peak discharge at t = 0.7."""
+    t = np.linspace(0.0, 1.2, 121)
+    series = {"t": t, "t_lab": t - 0.2, "seaward.FH": np.exp(-((t - 0.5) / 0.05) ** 2),
+              "overtopping.discharge": np.exp(-((t - 0.7) / 0.05) ** 2)}
+    snaps = [tank_snapshot(time=float(ts), step=k) for k, ts in enumerate(snap_times)]
+    return load_run(make_run(tmp_path, "sea", series, snapshots=snaps))
+
+
+def test_plot_sequence_takes_distinct_snapshots_in_the_interval(tmp_path):
+    from cpmflume import seawall
+
+    run = _seawall_run(tmp_path, np.arange(0.0, 1.21, 0.05))
+    m = seawall.moments(run)
+    assert m["breaker"] == pytest.approx(0.25) and m["impact"] == pytest.approx(0.5) and m["lee_jet"] == pytest.approx(0.7)
+    assert seawall.run_t0(run) == pytest.approx(0.2)
+    out = seawall.plot_sequence(run, 0.0, 0.95, str(tmp_path / "seq.png"), xlim=(-0.1, 1.1), ylim=(-0.1, 0.6))
+    assert out and is_png(out)
+
+
+def test_plot_sequence_declines_with_too_few_snapshots(tmp_path):
+    from cpmflume import seawall
+
+    run = _seawall_run(tmp_path, [0.0, 0.5, 1.2])  # one snapshot inside [0.3, 0.8]
+    assert seawall.plot_sequence(run, 0.3, 0.8, str(tmp_path / "seq.png")) is None
+    assert not os.path.exists(tmp_path / "seq.png")
+
+
+def test_plot_seawall_adds_the_sequence_from_breaker_to_jet(tmp_path):
+    from cpmflume import seawall
+
+    run = _seawall_run(tmp_path, np.arange(0.0, 1.21, 0.05))
+    written = seawall.plot_seawall([run], str(tmp_path / "plots"))
+    names = sorted(os.path.basename(p) for p in written)
+    assert {"snapshot_breaker.png", "snapshot_impact.png", "snapshot_lee_jet.png", "snapshot_sequence.png"} <= set(names)
+    assert all(is_png(p) for p in written if p.endswith("snapshot_sequence.png"))
