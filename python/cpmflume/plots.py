@@ -236,7 +236,7 @@ def _dot_size(n: int) -> float:
 
 def _visible(pos: np.ndarray, xlim: Optional[Tuple[float, float]], ylim: Optional[Tuple[float, float]]) -> int:
     """How many particles fall inside the axis limits: a zoomed view's dots are sized by these,
-    not by the whole flume's count (at l0 = 0.005 those dots vanished)."""
+    not by the whole flume's count (90k at l0 = 0.005: dots a tenth of the spacing)."""
     inside = np.ones(len(pos), dtype=bool)
     if xlim is not None:
         inside &= (pos[:, 0] >= xlim[0]) & (pos[:, 0] <= xlim[1])
