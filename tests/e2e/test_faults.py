@@ -120,13 +120,44 @@ def kill_session(sid: int) -> None:
     signal_session(sid, signal.SIGKILL)
 
 
+def last_step_written(csv_path: Path) -> int:
+    """The step of the last complete row of a running run's time series (-1 before the first)."""
+    try:
+        with open(csv_path, "rb") as f:
+            header = f.readline().decode().strip().split(",")
+            f.seek(0, os.SEEK_END)
+            f.seek(max(0, f.tell() - 4096))
+            lines = f.read().decode(errors="replace").split("\n")[:-1]  # the last piece may be partial
+    except (FileNotFoundError, ValueError):
+        return -1
+    if "step" not in header:
+        return -1
+    col = header.index("step")
+    for line in reversed(lines):
+        fields = line.split(",")
+        if len(fields) == len(header) and fields[col].isdigit():
+            return int(fields[col])
+    return -1
+
+
+def kill_at_step(proc: subprocess.Popen, csv_path: Path, target: int, rng: random.Random, timeout: float = 300.0) -> None:
+    """Wait until the run has written step `target` (or has ended), then a random fraction of a
+    step's time more, so that the kill lands anywhere in a step, its writes included. Progress, not
+    wall time, places the kill: a reference timed on a busier machine once sent every kill after
+    the run had ended."""
+    t0 = time.monotonic()
+    while proc.poll() is None and last_step_written(csv_path) < target and time.monotonic() - t0 < timeout:
+        time.sleep(0.01)
+    time.sleep(rng.uniform(0.0, 0.05))
+
+
 def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
     """Kill a spill run at random moments (SIGKILL to mpirun and the ranks), check the files after
     each kill, continue from the last checkpoint; at the end compare with the reference."""
     rng = random.Random(seed)
     out = work / "killed"
     report = []
-    duration = json.loads((reference / "summary.json").read_text())["wall_time_s"]
+    steps = json.loads((reference / "summary.json").read_text())["steps"]
     for k in range(kills):
         ck = out / "checkpoint.h5"
         if ck.exists():
@@ -137,9 +168,9 @@ def kill_and_resume(reference: Path, work: Path, seed: int, kills: int) -> list:
         log = open(work / ("attempt_%02d.log" % k), "w")
         proc = subprocess.Popen(cmd + ["-set", "output.monitor_every=0"], env=ENV, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
-        # the kills are spread over the run: each within about twice its share of the run's time
-        # (the startup of mpirun and the solver included)
-        time.sleep(rng.uniform(0.3, 0.6 + 2.0 * duration / kills))
+        # the kills are spread over the run, one in each k-th part of its steps; a target of step
+        # 0 kills during the start (mpirun, the set-up and the first writes)
+        kill_at_step(proc, out / "timeseries.csv", rng.randint(k * steps // kills, (k + 1) * steps // kills - 1), rng)
         alive = proc.poll() is None
         kill_session(proc.pid)
         proc.wait()
