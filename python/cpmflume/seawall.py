@@ -150,7 +150,9 @@ def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
     vals = np.concatenate([np.asarray(s.field("pressure"))[(s.kind == 0) & window(s)] for s in snaps])
     vmin, vmax = (0.0, float(np.percentile(vals, 99.5))) if len(vals) else (None, None)
     rows = (len(snaps) + 1) // 2
-    fig, axes = plt.subplots(rows, 2, figsize=(11, 2.3 * rows + 0.6), squeeze=False, sharex=True, sharey=True)
+    aspect = (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
+    fig, axes = plt.subplots(rows, 2, figsize=(11, rows * 5.0 * aspect + 0.9), squeeze=False, sharex=True, sharey=True,
+                             layout="constrained")
     sc = None
     for ax, s in zip(axes.flat, snaps):
         pos, fluid = s.position, s.kind == 0
@@ -165,7 +167,7 @@ def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
     for ax in list(axes.flat)[len(snaps):]:
         ax.set_visible(False)
     if sc is not None:
-        fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.8, label="pressure [Pa]")
+        fig.colorbar(sc, ax=axes.ravel().tolist(), shrink=0.6, label="pressure [Pa]")
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
