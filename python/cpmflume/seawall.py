@@ -115,8 +115,24 @@ def nearest_snapshot(run: Run, t: float) -> int:
     return int(np.nanargmin(np.abs(np.asarray(times) - t)))
 
 
+#: The snapshots' view of the seawall: x and y limits [m].
+WINDOW = ((10.2, 11.4), (0.1, 0.5))
+
+
+def window_clim(snaps, xlim=WINDOW[0], ylim=WINDOW[1]):
+    """Pressure colour range of the fluid in view, 0 to its 99.5th percentile (the whole flume's
+    range is set by the deep water near the paddle, which left the seawall in one colour)."""
+    vals = []
+    for s in snaps:
+        pos = s.position
+        inside = (s.kind == 0) & (pos[:, 0] >= xlim[0]) & (pos[:, 0] <= xlim[1]) & (pos[:, 1] >= ylim[0]) & (pos[:, 1] <= ylim[1])
+        vals.append(np.asarray(s.field("pressure"))[inside])
+    v = np.concatenate(vals) if vals else np.array([])
+    return (0.0, float(np.percentile(v, 99.5))) if len(v) else None
+
+
 def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
-                  xlim=(10.2, 11.4), ylim=(0.1, 0.5)) -> Optional[str]:
+                  xlim=WINDOW[0], ylim=WINDOW[1]) -> Optional[str]:
     """Particles coloured by pressure at `frames` snapshots spread evenly over [t0, t1] (the
     nearest to each time, each used once), on one colour scale, two columns. None when the run
     has fewer than four distinct snapshots in that interval."""
@@ -143,12 +159,7 @@ def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
         return None
     snaps = [run.snapshot(i) for i in picks]
 
-    def window(s):
-        pos = s.position
-        return (pos[:, 0] >= xlim[0]) & (pos[:, 0] <= xlim[1]) & (pos[:, 1] >= ylim[0]) & (pos[:, 1] <= ylim[1])
-
-    vals = np.concatenate([np.asarray(s.field("pressure"))[(s.kind == 0) & window(s)] for s in snaps])
-    vmin, vmax = (0.0, float(np.percentile(vals, 99.5))) if len(vals) else (None, None)
+    vmin, vmax = window_clim(snaps, xlim, ylim) or (None, None)
     rows = (len(snaps) + 1) // 2
     aspect = (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
     fig, axes = plt.subplots(rows, 2, figsize=(11, rows * 5.0 * aspect + 0.9), squeeze=False, sharex=True, sharey=True,
@@ -226,8 +237,8 @@ def plot_seawall(runs: Sequence[Run], outdir: str, labels: Optional[Sequence[str
             i = nearest_snapshot(run, t)
             snap = run.snapshot(i)
             path = os.path.join(outdir, f"snapshot_{name}.png")
-            plot_snapshot(snap, path, field="pressure", xlim=(10.2, 11.4), ylim=(0.1, 0.5),
-                          title=f"{name}: t = {snap.time:.2f} s, pressure [Pa]")
+            plot_snapshot(snap, path, field="pressure", xlim=WINDOW[0], ylim=WINDOW[1],
+                          title=f"{name}: t = {snap.time:.2f} s, pressure [Pa]", clim=window_clim([snap]))
             written.append(path)
         m = moments(run)
         if "breaker" in m:
