@@ -1,7 +1,8 @@
 # Run-up of a solitary wave on a plane 1:19.85 beach (Synolakis 1987): H/h = 0.0185, h = 0.3 m.
 # Synolakis' run-up law for non-breaking waves, R/h = 2.831 sqrt(cot beta) (H/h)^(5/4), gives
 # R/h = 0.0865 (R = 2.6 cm). H is 5.6 mm: l0 = 0.001 puts 5.6 particles across it, which is
-# expensive (about 0.7 M particles); -set resolution.l0=0.003 runs a screening version.
+# expensive (2.69 m^2 of water: about 2.7 M particles; 0.67 M at l0 = 0.002);
+# -set resolution.l0=0.003 runs a screening version (about 0.3 M).
 case:
   name: runup_beach
   description: "Solitary wave H/h = 0.0185 running up a 1:19.85 plane beach (Synolakis 1987)"
