@@ -104,15 +104,20 @@ def moments(run: Run) -> Dict[str, float]:
     return m
 
 
-def nearest_snapshot(run: Run, t: float) -> int:
-    """Index of the snapshot closest to simulation time t."""
+def snapshot_times(run: Run) -> np.ndarray:
+    """Simulation time of every snapshot, in file order (NaN where a file has none)."""
     import h5py
 
     times = []
     for f in run.snapshot_files():
         with h5py.File(f, "r") as h:
             times.append(float(h.attrs.get("time", np.nan)))
-    return int(np.nanargmin(np.abs(np.asarray(times) - t)))
+    return np.asarray(times)
+
+
+def nearest_snapshot(run: Run, t: float) -> int:
+    """Index of the snapshot closest to simulation time t."""
+    return int(np.nanargmin(np.abs(snapshot_times(run) - t)))
 
 
 #: The snapshots' view of the seawall: x and y limits [m].
@@ -136,7 +141,6 @@ def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
     """Particles coloured by pressure at `frames` snapshots spread evenly over [t0, t1] (the
     nearest to each time, each used once), on one colour scale, two columns. None when the run
     has fewer than four distinct snapshots in that interval."""
-    import h5py
     import matplotlib
 
     matplotlib.use("Agg")
@@ -144,12 +148,7 @@ def plot_sequence(run: Run, t0: float, t1: float, out: str, frames: int = 8,
 
     from .plots import _dot_size, _visible
 
-    files = run.snapshot_files()
-    times = []
-    for f in files:
-        with h5py.File(f, "r") as h:
-            times.append(float(h.attrs.get("time", np.nan)))
-    times = np.asarray(times)
+    times = snapshot_times(run)
     picks = []
     for t in np.linspace(t0, t1, frames):
         i = int(np.nanargmin(np.abs(times - t)))
@@ -233,16 +232,16 @@ def plot_seawall(runs: Sequence[Run], outdir: str, labels: Optional[Sequence[str
     panel(["overtopping.volume", "overtopping.discharge", "overtopping.ke"], "overtopping.png", "")
     if snapshots and runs[0].snapshot_files():
         run = runs[0]
-        for name, t in moments(run).items():
+        m = moments(run)
+        for name, t in m.items():
             i = nearest_snapshot(run, t)
             snap = run.snapshot(i)
             path = os.path.join(outdir, f"snapshot_{name}.png")
             plot_snapshot(snap, path, field="pressure", xlim=WINDOW[0], ylim=WINDOW[1],
                           title=f"{name}: t = {snap.time:.2f} s, pressure [Pa]", clim=window_clim([snap]))
             written.append(path)
-        m = moments(run)
         if "breaker" in m:
-            # from before the breaker to after the lee-side jet (or 1 s past the impact)
+            # from before the breaker to 0.25 s after the lee-side jet (or the impact)
             t1 = max(m.get("lee_jet", m["impact"]), m["impact"]) + 0.25
             path = plot_sequence(run, m["breaker"] - 0.25, t1, os.path.join(outdir, "snapshot_sequence.png"))
             if path:
