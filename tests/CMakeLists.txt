@@ -35,6 +35,7 @@ cpm_add_unit_test(neighbors neighbor_list LIBS cpm_neighbors)
 
 cpm_add_mpi_test(decomp halo LIBS cpm_decomp cpm_neighbors RANKS 1 2 3)
 cpm_add_mpi_test(ppe assembly LIBS cpm_time cpm_geometry cpm_case RANKS 1 2 3)
+cpm_add_mpi_test(time velocity_jumps LIBS cpm_time RANKS 1 2 3)
 
 # Bad input: every tests/errors/NAME.yaml must fail with the message in NAME.expected, before any output.
 file(GLOB error_cases CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/errors/*.yaml)

@@ -43,6 +43,7 @@ def verdict(path: str) -> Dict[str, object]:
     row: Dict[str, object] = {"case": s.get("case"), "status": s.get("status"), "steps": s.get("steps"), "t_end": s.get("t_end"),
                               "l0": s.get("l0"), "penetrations": s.get("penetrations"), "removed": s.get("removed_particles"),
                               "lost": lost, "cfl_breaches": s.get("cfl_breaches"), "wall_pushes": s.get("wall_pushes"),
+                              "velocity_jumps": (s.get("velocity_jumps") or {}).get("count"),
                               "wall_s": s.get("wall_time_total_s", s.get("wall_time_s"))}
     ke_cols = [c for c in run.series if c.endswith(".ke") and not c.startswith("overtopping")]
     ke_max = max((float(np.max(run.series[c])) for c in ke_cols), default=None)

@@ -89,6 +89,8 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsInt("-cpm_max_steps", "stop after this many steps", "Simulation::run", m_max_steps, &m_max_steps, nullptr));
   PetscCall(PetscOptionsBool("-cpm_monitor", "one-line progress monitor", "Simulation::run", m_monitor, &m_monitor, nullptr));
   PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
+  PetscCall(PetscOptionsReal("-cpm_jump_ratio", "report fluid velocity changes within one stage of a step above this many times the fastest fluid speed (0: off)",
+                             "Simulation::run", m_jump_ratio, &m_jump_ratio, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -233,6 +235,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   }
   PetscCallMPI(MPI_Barrier(m_comm));
   m_integ.inject_nan_at_step(m_nan_step);
+  m_integ.set_jump_ratio(m_jump_ratio);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
   else PetscCall(restore_particles());
@@ -339,6 +342,7 @@ PetscErrorCode Simulation::restore_run_state()
   m_ctx.removed_total = (PetscInt)S.ints["removed_total"], m_ctx.penetrations_total = (PetscInt)S.ints["penetrations_total"];
   m_ctx.cfl_breaches = (PetscInt)S.ints["cfl_breaches"];
   m_ctx.wall_pushes = m_rank == 0 ? (PetscInt)S.ints["wall_pushes"] : 0;
+  m_ctx.velocity_jumps = S.ints.count("velocity_jumps") ? (PetscInt)S.ints["velocity_jumps"] : 0; // older checkpoints have none
   m_integ.set_body_time(m_ctx.t);
   m_next_sample = S.reals["next_sample"], m_next_snapshot = S.reals["next_snapshot"];
   if (S.reals.count("next_checkpoint") && m_spec.output.checkpoint_interval > 0) {
@@ -439,7 +443,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.strings["calibration_note"] = m_calibration_note;
   S.strings["written"] = utc_now();
   S.ints["step"] = ctx.step, S.ints["removed_total"] = ctx.removed_total, S.ints["penetrations_total"] = ctx.penetrations_total;
-  S.ints["cfl_breaches"] = ctx.cfl_breaches, S.ints["wall_pushes"] = pushes_total;
+  S.ints["cfl_breaches"] = ctx.cfl_breaches, S.ints["wall_pushes"] = pushes_total, S.ints["velocity_jumps"] = ctx.velocity_jumps;
   S.reals["t"] = ctx.t, S.reals["dt"] = ctx.dt, S.reals["v_max"] = ctx.v_max;
   S.reals["next_sample"] = m_next_sample, S.reals["next_snapshot"] = m_next_snapshot, S.reals["next_checkpoint"] = m_next_checkpoint;
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
@@ -782,6 +786,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
+  js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
   {
     const double n = std::max(1.0, (double)m_ctx.step);
     js << "  \"balance\": {\"interval\": " << m_spec.balance.interval << ", \"threshold\": " << num(m_spec.balance.threshold) << ", \"rebalances\": " << m_ctx.rebalances

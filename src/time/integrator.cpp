@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 
 namespace cpm::time {
 
@@ -657,12 +658,17 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   m_u0.assign(ps.u.begin(), ps.u.begin() + ps.n_owned);
   m_v0.assign(ps.v.begin(), ps.v.begin() + ps.n_owned);
   corrector(dt);
+  m_jumps.begin_step(ctx.v_max, 10.0 * dist(m_prm.gx, m_prm.gy) * dt);
+  m_jumps.check(Stage::viscous, ps, m_u0, m_v0, m_us, m_vs);
+  m_jumps.check(Stage::pressure, ps, m_us, m_vs, ps.u, ps.v);
   PetscCall(PetscLogEventEnd(events::corrector, 0, 0, 0, 0));
 
   PetscCall(PetscLogEventBegin(events::regularise, 0, 0, 0, 0));
   if (m_prm.spec.collision.enabled) {
     PetscCall(m_halo.update({&ps.u, &ps.v}));
+    m_jumps.mark(ps);
     collide();
+    m_jumps.check_since_mark(Stage::collision, ps);
   }
   // r^{k+1} = r^k + (v^k + v^{k+1}) dt / 2, from r^k (not r*); solids return to where they are
   std::copy(m_x0.begin(), m_x0.end(), ps.x.begin());
@@ -672,14 +678,21 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
   if (m_prm.spec.shifting.enabled) {
     PetscCall(m_halo.update({&ps.x, &ps.y, &ps.u, &ps.v}));
+    m_jumps.mark(ps);
     PetscCall(shift(dt));
+    m_jumps.check_since_mark(Stage::shifting, ps);
   }
   PetscCall(PetscLogEventEnd(events::regularise, 0, 0, 0, 0));
   PetscCall(check_finite(ctx, "velocity or position"));
   move_bodies(ctx.t + dt, dt);
+  m_jumps.mark(ps);
   keep_off_walls(ctx);
+  m_jumps.check_since_mark(Stage::wall_push, ps);
   PetscCall(check_motion(ctx));
   count_crossings();
+  PetscInt jumps;
+  PetscCall(m_jumps.report(m_comm, ctx.step, ctx.t + dt, [this](std::size_t i) { return describe_particle(i); }, &jumps));
+  ctx.velocity_jumps += jumps;
 
   Real vmax = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
@@ -688,6 +701,28 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   ctx.t += dt;
   ++ctx.step;
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::string Integrator::describe_particle(std::size_t i) const
+{
+  // what the stencil and the PPE saw at r*: the neighbour with the largest pressure difference
+  // is the usual suspect when the pressure correction is the stage that jumped
+  const ParticleStore &ps = particles;
+  int n_fluid = 0, n_solid = 0;
+  std::size_t far = i;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+    const std::size_t j = m_nl[k];
+    (is_fluid(ps, j) ? n_fluid : n_solid) += 1;
+    if (std::abs(ps.p[j] - ps.p[i]) > std::abs(ps.p[far] - ps.p[i])) far = j;
+  }
+  std::ostringstream o;
+  o << "particle " << ps.gid[i] << " now at (" << ps.x[i] << ", " << ps.y[i] << "), v = (" << ps.u[i] << ", " << ps.v[i] << "), free surface " << (int)ps.free_surface[i]
+    << ", stencil order " << (int)m_st.order[i] << ", PPE row " << (ps.row[i] >= 0 ? "yes" : "no") << ", " << n_fluid << " fluid + " << n_solid << " solid neighbours, p = " << ps.p[i];
+  if (i < m_src.size()) o << ", PPE source " << m_src[i];
+  if (far != i)
+    o << "; largest |p_j - p_i| " << std::abs(ps.p[far] - ps.p[i]) << " Pa to " << kind_names[(int)ps.kind[far]] << " " << ps.gid[far] << " at (" << ps.x[far] << ", " << ps.y[far]
+      << ")";
+  return o.str();
 }
 
 void Integrator::abandon_step()

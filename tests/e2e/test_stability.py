@@ -22,6 +22,22 @@ def test_a_few_particles_on_a_dry_slope(tmp_path):
     assert v["removed"] > 0, "the film should run off the open end (and be counted)"
 
 
+def test_the_velocity_jump_monitor_names_stage_and_particle_and_changes_nothing(tmp_path):
+    # at half the fastest speed the splash's landings on the slope count as jumps (collisions and
+    # wall pushes take up to the whole normal speed in one step); the run must stay bitwise the same
+    off = run_case(str(CASES / "splash.yaml"), tmp_path / "off", ranks=1, extra=["-cpm_jump_ratio", "0"])
+    on = run_case(str(CASES / "splash.yaml"), tmp_path / "on", ranks=1, extra=["-cpm_jump_ratio", "0.5"])
+    lines = [l for l in on.stdout.splitlines() if l.startswith("VELOCITY JUMP")]
+    assert lines and "VELOCITY JUMP" not in off.stdout
+    stages = ("viscous predictor", "pressure correction", "collision", "shifting", "wall push")
+    assert all(any(f"in the {s};" in l for s in stages) and " particle " in l for l in lines), lines[:3]
+    counts = {k: json.loads((tmp_path / k / "summary.json").read_text())["velocity_jumps"] for k in ("off", "on")}
+    assert counts["off"] == {"ratio": 0, "count": 0}
+    # each line is one stage's largest of a step, standing for at least one counted jump
+    assert counts["on"]["count"] >= len(lines)
+    assert (tmp_path / "off" / "timeseries.csv").read_bytes() == (tmp_path / "on" / "timeseries.csv").read_bytes()
+
+
 def test_a_wave_past_the_breaking_limit(tmp_path):
     # H/h = 0.6 on a flat bed (the solitary limit is about 0.78; it steepens and breaks)
     run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.01, "wave.height": 0.06, "time.end": 0.8,

@@ -14,6 +14,7 @@
 #include <cpm/geometry/particle_generation.hpp>
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
+#include <cpm/time/velocity_jumps.hpp>
 #include <cpm/wls/wls_stencil.hpp>
 #include <cpm/wave/solitary.hpp>
 #include <optional>
@@ -39,6 +40,7 @@ struct StepContext {
   Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
   Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
+  PetscInt velocity_jumps = 0;  ///< fluid particle-stages over the velocity-jump monitor's limit since the start (global)
 };
 
 struct NumericsParams {
@@ -87,6 +89,8 @@ public:
   /// Testing: at this step, rank 0's first fluid particle gets a NaN pressure right after the
   /// solve, so the fault path (detection, collective stop, crash outputs) can be provoked.
   void inject_nan_at_step(PetscInt step) { m_nan_step = step; }
+  /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
+  void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }
@@ -119,6 +123,7 @@ private:
   void count_crossings();
   void update_density();
   Real number_density(std::size_t i, bool *truncated) const;
+  std::string describe_particle(std::size_t i) const;
 
   struct LineCounter {
     Real x;
@@ -152,6 +157,7 @@ private:
   std::vector<Real> m_weight; ///< slab cost weight per owned particle (balance checks)
   bool m_density_current = false, m_track_density = false;
   PetscInt m_nan_step = -1;
+  VelocityJumps m_jumps;
 };
 
 } // namespace cpm::time
