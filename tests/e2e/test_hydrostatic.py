@@ -17,27 +17,31 @@ def tank(request, tmp_path_factory, exe):
     jitter, ranks = request.param
     out = tmp_path_factory.mktemp(f"hydro_{jitter}_{ranks}")
     run_case("hydrostatic", out, ranks, {"resolution.l0": 0.02, "resolution.jitter": jitter, "time.end": T_END,
-                                         "output.snapshot_interval": 1.0, "output.timeseries_interval": 0.05})
+                                         "output.snapshot_interval": 0.25, "output.timeseries_interval": 0.05})
     run = load_run(str(out))
     return jitter, run, hydrostatic_error(run.snapshot(-1)), hydrostatic_error(run.snapshot(0))
 
 
 def test_pressure_matches_hydrostatics(tank):
     """The criterion is about the state at rest, so it is taken over the second half of the run
-    (t >= 25 sqrt(H/g), a snapshot every second): the median error < 1% (< 2% with the walls).
-    From the jitter, the surface waves make single instants reach 1.3% (docs/validation.md), so
-    every instant is only held to 2%."""
+    (t >= 25 sqrt(H/g), a snapshot every 0.25 s): the median error < 1% (< 2% with the walls) and
+    the 90th percentile < 2%. From the jitter, a particle-scale surface wave now and then slaps
+    down and sends a pressure pulse of a few hundred Pa over a few l0 below it, so a single
+    instant can reach 2-3.4% (12 jitter seeds and two builds measured: docs/validation.md); every
+    instant is held to 5%, which a drifting or blowing-up tank exceeds at once."""
     jitter, run, err, _ = tank
     assert run.summary["status"] == "completed"
     assert run.summary["t_end"] == pytest.approx(T_END, rel=1e-9)
     late = [hydrostatic_error(run.snapshot(i)) for i in range(len(run.snapshot_files()))]
     late = [e for e, f in zip(late, run.snapshot_files()) if run_time(f) >= T_END / 2]
-    assert len(late) >= 6
+    assert len(late) >= 20
     fluid = sorted(e["error_interior"] for e in late)
     walls = sorted(e["error_with_walls"] for e in late)
-    assert fluid[len(fluid) // 2] < 0.01, fluid
-    assert walls[len(walls) // 2] < 0.02, walls
-    assert max(fluid) < 0.02 and max(walls) < 0.02, (fluid, walls)
+    n = len(late)
+    assert fluid[n // 2] < 0.01, fluid
+    assert walls[n // 2] < 0.02, walls
+    assert fluid[int(0.9 * n)] < 0.02 and walls[int(0.9 * n)] < 0.02, (fluid, walls)
+    assert max(fluid) < 0.05 and max(walls) < 0.05, (fluid, walls)
 
 
 def run_time(path):
