@@ -9,9 +9,9 @@ namespace cpm::wls {
 
 namespace {
 
-/// Inverse of the symmetric positive definite M (lower triangle read) by Cholesky and five
-/// substitutions, written out for 5x5: Eigen's general solve path (blocked triangular solves
-/// and its L1 condition estimator, several solves more) cost more than the moments themselves.
+/// Inverse of the symmetric positive definite M (lower triangle read) by Cholesky, L^-1 and
+/// L^-T L^-1, written out for 5x5: Eigen's general solve path (blocked triangular solves and its
+/// L1 condition estimator, several solves more) cost more than the moments themselves.
 /// Returns the exact reciprocal 1-norm condition number 1 / (|M|_1 |M^-1|_1), or 0 when M is
 /// not positive definite.
 Real inverse_spd(const Eigen::Matrix<Real, 5, 5> &M, Eigen::Matrix<Real, 5, 5> *C) noexcept
@@ -28,19 +28,24 @@ Real inverse_spd(const Eigen::Matrix<Real, 5, 5> &M, Eigen::Matrix<Real, 5, 5> *
       L[i][j] = v * inv_d[j];
     }
   }
+  // L^-1 by forward substitution on each unit vector, from its 1 down (the entries above are
+  // zero); then M^-1 = L^-T L^-1, symmetric, one triangle of products. About half the
+  // multiplications of five forward and five backward substitutions.
+  Real Li[5][5] = {};
   for (int c = 0; c < 5; ++c) {
-    Real y[5];
-    for (int i = 0; i < 5; ++i) { // L y = e_c
-      Real v = i == c ? 1.0 : 0.0;
-      for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-      y[i] = v * inv_d[i];
-    }
-    for (int i = 4; i >= 0; --i) { // L^T x = y
-      Real v = y[i];
-      for (int k = i + 1; k < 5; ++k) v -= L[k][i] * (*C)(k, c);
-      (*C)(i, c) = v * inv_d[i];
+    Li[c][c] = inv_d[c];
+    for (int i = c + 1; i < 5; ++i) {
+      Real v = 0;
+      for (int k = c; k < i; ++k) v -= L[i][k] * Li[k][c];
+      Li[i][c] = v * inv_d[i];
     }
   }
+  for (int j = 0; j < 5; ++j)
+    for (int i = j; i < 5; ++i) {
+      Real v = 0;
+      for (int k = i; k < 5; ++k) v += Li[k][i] * Li[k][j];
+      (*C)(i, j) = (*C)(j, i) = v;
+    }
   Real norm_m = 0, norm_c = 0;
   for (int c = 0; c < 5; ++c) {
     Real sm = 0, sc = 0;
