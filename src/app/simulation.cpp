@@ -90,7 +90,7 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsBool("-cpm_monitor", "one-line progress monitor", "Simulation::run", m_monitor, &m_monitor, nullptr));
   PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
   PetscCall(PetscOptionsReal("-cpm_jump_ratio", "report fluid velocity changes within one stage of a step above this many times the fastest fluid speed (0: off)",
-                             "Simulation::run", m_jump_ratio, &m_jump_ratio, nullptr));
+                             "Simulation::run", m_jump_ratio, &m_jump_ratio, &m_jump_ratio_set));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -343,6 +343,8 @@ PetscErrorCode Simulation::restore_run_state()
   m_ctx.cfl_breaches = (PetscInt)S.ints["cfl_breaches"];
   m_ctx.wall_pushes = m_rank == 0 ? (PetscInt)S.ints["wall_pushes"] : 0;
   m_ctx.velocity_jumps = S.ints.count("velocity_jumps") ? (PetscInt)S.ints["velocity_jumps"] : 0; // older checkpoints have none
+  // a continuation counts with the first segment's ratio unless told otherwise
+  if (!m_jump_ratio_set && S.reals.count("jump_ratio")) m_jump_ratio = S.reals["jump_ratio"], m_integ.set_jump_ratio(m_jump_ratio);
   m_integ.set_body_time(m_ctx.t);
   m_next_sample = S.reals["next_sample"], m_next_snapshot = S.reals["next_snapshot"];
   if (S.reals.count("next_checkpoint") && m_spec.output.checkpoint_interval > 0) {
@@ -444,7 +446,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.strings["written"] = utc_now();
   S.ints["step"] = ctx.step, S.ints["removed_total"] = ctx.removed_total, S.ints["penetrations_total"] = ctx.penetrations_total;
   S.ints["cfl_breaches"] = ctx.cfl_breaches, S.ints["wall_pushes"] = pushes_total, S.ints["velocity_jumps"] = ctx.velocity_jumps;
-  S.reals["t"] = ctx.t, S.reals["dt"] = ctx.dt, S.reals["v_max"] = ctx.v_max;
+  S.reals["t"] = ctx.t, S.reals["dt"] = ctx.dt, S.reals["v_max"] = ctx.v_max, S.reals["jump_ratio"] = m_jump_ratio;
   S.reals["next_sample"] = m_next_sample, S.reals["next_snapshot"] = m_next_snapshot, S.reals["next_checkpoint"] = m_next_checkpoint;
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
@@ -581,6 +583,7 @@ PetscErrorCode Simulation::run()
         PetscCall(PetscPrintf(PETSC_COMM_SELF, "cpm_petsc: rank %d failed alone at step %" PetscInt_FMT "; aborting the job\n", m_rank, m_ctx.step));
         PetscCallMPI(MPI_Abort(m_comm, 3));
       }
+      PetscCall(m_integ.report_jumps(m_ctx)); // the failing step's jumps, before its state is undone
       m_integ.abandon_step();
     }
     if (ierr || m_ctx.dt <= 0) break;

@@ -610,6 +610,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   const Real dt = ctx.dt;
   PetscFunctionBeginUser;
   m_density_current = false;
+  m_jumps.begin_step(ctx.v_max, 10.0 * dist(m_prm.gx, m_prm.gy) * dt);
   PetscCall(remove_escaped(ctx));
   PetscCall(decompose(&ctx));
   // The PPE and its stencils live at the predicted positions r* = r + (v + g dt) dt (method.md
@@ -658,7 +659,6 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   m_u0.assign(ps.u.begin(), ps.u.begin() + ps.n_owned);
   m_v0.assign(ps.v.begin(), ps.v.begin() + ps.n_owned);
   corrector(dt);
-  m_jumps.begin_step(ctx.v_max, 10.0 * dist(m_prm.gx, m_prm.gy) * dt);
   m_jumps.check(Stage::viscous, ps, m_u0, m_v0, m_us, m_vs);
   m_jumps.check(Stage::pressure, ps, m_us, m_vs, ps.u, ps.v);
   PetscCall(PetscLogEventEnd(events::corrector, 0, 0, 0, 0));
@@ -690,9 +690,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   m_jumps.check_since_mark(Stage::wall_push, ps);
   PetscCall(check_motion(ctx));
   count_crossings();
-  PetscInt jumps;
-  PetscCall(m_jumps.report(m_comm, ctx.step, ctx.t + dt, [this](std::size_t i) { return describe_particle(i); }, &jumps));
-  ctx.velocity_jumps += jumps;
+  PetscCall(report_jumps(ctx));
 
   Real vmax = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
@@ -700,6 +698,15 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCallMPI(MPI_Allreduce(&vmax, &ctx.v_max, 1, MPIU_REAL, MPI_MAX, m_comm));
   ctx.t += dt;
   ++ctx.step;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::report_jumps(StepContext &ctx)
+{
+  PetscInt jumps;
+  PetscFunctionBeginUser;
+  PetscCall(m_jumps.report(m_comm, ctx.step, ctx.t + ctx.dt, [this](std::size_t i) { return describe_particle(i); }, &jumps));
+  ctx.velocity_jumps += jumps;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -716,12 +723,11 @@ std::string Integrator::describe_particle(std::size_t i) const
     if (std::abs(ps.p[j] - ps.p[i]) > std::abs(ps.p[far] - ps.p[i])) far = j;
   }
   std::ostringstream o;
-  o << "particle " << ps.gid[i] << " now at (" << ps.x[i] << ", " << ps.y[i] << "), v = (" << ps.u[i] << ", " << ps.v[i] << "), free surface " << (int)ps.free_surface[i]
+  o << "particle " << ps.gid[i] << " at the end of the step at (" << ps.x[i] << ", " << ps.y[i] << ") with v = (" << ps.u[i] << ", " << ps.v[i] << "); at r*: free surface " << (int)ps.free_surface[i]
     << ", stencil order " << (int)m_st.order[i] << ", PPE row " << (ps.row[i] >= 0 ? "yes" : "no") << ", " << n_fluid << " fluid + " << n_solid << " solid neighbours, p = " << ps.p[i];
   if (i < m_src.size()) o << ", PPE source " << m_src[i];
   if (far != i)
-    o << "; largest |p_j - p_i| " << std::abs(ps.p[far] - ps.p[i]) << " Pa to " << kind_names[(int)ps.kind[far]] << " " << ps.gid[far] << " at (" << ps.x[far] << ", " << ps.y[far]
-      << ")";
+    o << "; largest |p_j - p_i| " << std::abs(ps.p[far] - ps.p[i]) << " Pa, to " << kind_names[(int)ps.kind[far]] << " " << ps.gid[far];
   return o.str();
 }
 

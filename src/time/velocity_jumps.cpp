@@ -14,7 +14,7 @@ const char *stage_name(Stage s)
 
 void VelocityJumps::begin_step(Real v_max, Real floor)
 {
-  m_vmax = v_max;
+  m_vmax = v_max, m_floor = floor;
   m_limit = std::max(m_ratio * v_max, floor);
   m_worst.fill(Worst{});
 }
@@ -66,13 +66,16 @@ PetscErrorCode VelocityJumps::report(MPI_Comm comm, PetscInt step, Real t, const
     } mine{m_worst[s].n ? (double)m_worst[s].dv : -1.0, (int)rank}, top{};
     PetscCallMPI(MPI_Allreduce(&mine, &top, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm));
     if (top.rank == rank) {
-      char head[256];
-      std::snprintf(head, sizeof head, "VELOCITY JUMP at step %lld, t = %.6g: %lld fluid particle(s) changed by more than %.3g m/s (%.3g x the fastest, %.3g m/s) in the %s; the largest, %.3g m/s: ",
-                    (long long)step, (double)t, (long long)n[s], (double)m_limit, (double)m_ratio, (double)m_vmax, stage_name((Stage)s), (double)m_worst[s].dv);
+      char why[96], head[320];
+      if (m_limit > m_floor) std::snprintf(why, sizeof why, "%.3g x the fastest fluid speed at the step's start, %.3g m/s", (double)m_ratio, (double)m_vmax);
+      else std::snprintf(why, sizeof why, "the floor 10 g dt");
+      std::snprintf(head, sizeof head, "VELOCITY JUMP at step %lld, t = %.6g: %lld fluid particle(s) changed by more than %.3g m/s (%s) in the %s; the largest, %.3g m/s: ",
+                    (long long)step, (double)t, (long long)n[s], (double)m_limit, why, stage_name((Stage)s), (double)m_worst[s].dv);
       PetscCall(PetscSynchronizedPrintf(comm, "%s%s\n", head, describe(m_worst[s].i).c_str()));
     }
     PetscCall(PetscSynchronizedFlush(comm, PETSC_STDOUT));
   }
+  m_worst.fill(Worst{}); // reported once: a second call for the same step prints nothing
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -27,7 +27,7 @@ def test_pressure_matches_hydrostatics(tank):
     (t >= 25 sqrt(H/g), a snapshot every 0.25 s): the median error < 1% (< 2% with the walls) and
     the 90th percentile < 2%. From the jitter, a particle-scale surface wave now and then slaps
     down and sends a pressure pulse of a few hundred Pa over a few l0 below it, so a single
-    instant can reach 2-3.4% (12 jitter seeds and two builds measured: docs/validation.md); every
+    instant can reach 2-3.4% (six jitter seeds with each of two WLS inverse forms: docs/validation.md); every
     instant is held to 5%, which a drifting or blowing-up tank exceeds at once."""
     jitter, run, err, _ = tank
     assert run.summary["status"] == "completed"

@@ -4,11 +4,12 @@ energy below the energy available to it."""
 from __future__ import annotations
 
 import json
+import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, run_case
+from conftest import ENV, EXE, ROOT, run_case
 from cpmflume import load_run
 from cpmflume.stability import verdict
 
@@ -24,18 +25,32 @@ def test_a_few_particles_on_a_dry_slope(tmp_path):
 
 def test_the_velocity_jump_monitor_names_stage_and_particle_and_changes_nothing(tmp_path):
     # at half the fastest speed the splash's landings on the slope count as jumps (collisions and
-    # wall pushes take up to the whole normal speed in one step); the run must stay bitwise the same
-    off = run_case(str(CASES / "splash.yaml"), tmp_path / "off", ranks=1, extra=["-cpm_jump_ratio", "0"])
-    on = run_case(str(CASES / "splash.yaml"), tmp_path / "on", ranks=1, extra=["-cpm_jump_ratio", "0.5"])
+    # wall pushes take up to the whole normal speed in one step); the run must stay bitwise the
+    # same, and a continuation must count on with the first segment's ratio (2 ranks)
+    splash = str(CASES / "splash.yaml")
+    off = run_case(splash, tmp_path / "off", ranks=2, extra=["-cpm_jump_ratio", "0"])
+    on = run_case(splash, tmp_path / "on", ranks=2, extra=["-cpm_jump_ratio", "0.5"])
     lines = [l for l in on.stdout.splitlines() if l.startswith("VELOCITY JUMP")]
     assert lines and "VELOCITY JUMP" not in off.stdout
     stages = ("viscous predictor", "pressure correction", "collision", "shifting", "wall push")
     assert all(any(f"in the {s};" in l for s in stages) and " particle " in l for l in lines), lines[:3]
-    counts = {k: json.loads((tmp_path / k / "summary.json").read_text())["velocity_jumps"] for k in ("off", "on")}
-    assert counts["off"] == {"ratio": 0, "count": 0}
-    # each line is one stage's largest of a step, standing for at least one counted jump
-    assert counts["on"]["count"] >= len(lines)
-    assert (tmp_path / "off" / "timeseries.csv").read_bytes() == (tmp_path / "on" / "timeseries.csv").read_bytes()
+    # one line per stage and step, each standing for its count of that stage
+    per_line = [int(l.split(": ")[1].split(" fluid particle")[0]) for l in lines]
+    summary = {k: json.loads((tmp_path / k / "summary.json").read_text()) for k in ("off", "on")}
+    assert summary["off"]["velocity_jumps"] == {"ratio": 0, "count": 0}
+    assert summary["on"]["velocity_jumps"] == {"ratio": 0.5, "count": sum(per_line)}
+    a, b = load_run(str(tmp_path / "off")), load_run(str(tmp_path / "on"))
+    assert set(a.series) == set(b.series) and all(np.array_equal(a.series[k], b.series[k]) for k in a.series)
+    sa, sb = a.snapshot(-1), b.snapshot(-1)
+    assert np.array_equal(sa.position, sb.position) and np.array_equal(sa.velocity, sb.velocity) and np.array_equal(sa.pressure, sb.pressure)
+    half = summary["on"]["steps"] // 2
+    run_case(splash, tmp_path / "first", ranks=2, extra=["-cpm_jump_ratio", "0.5", "-cpm_max_steps", str(half)])
+    first = json.loads((tmp_path / "first" / "summary.json").read_text())["velocity_jumps"]["count"]
+    assert 0 < first < sum(per_line), "the split should fall between jumps"
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-restart", str(tmp_path / "first" / "checkpoint.h5"), "-out", str(tmp_path / "cont")]
+    subprocess.run(cmd, env=ENV, capture_output=True, text=True, timeout=600, check=True)
+    cont = json.loads((tmp_path / "cont" / "summary.json").read_text())["velocity_jumps"]
+    assert cont == summary["on"]["velocity_jumps"]
 
 
 def test_a_wave_past_the_breaking_limit(tmp_path):

@@ -134,6 +134,7 @@ private:
   PetscInt m_step_segment_start = 0; ///< step at the start of this segment
   PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   PetscReal m_jump_ratio = 3; ///< the velocity-jump monitor (time/velocity_jumps.hpp)
+  PetscBool m_jump_ratio_set = PETSC_FALSE;
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
   time::StepContext m_good_ctx;

@@ -91,6 +91,10 @@ public:
   void inject_nan_at_step(PetscInt step) { m_nan_step = step; }
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
   void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
+  Real jump_ratio() const { return m_jumps.ratio(); }
+  /// Print and count the jumps of the step so far (step() does at its end; after a failed step
+  /// the caller does, so the failing step's jumps are seen). Collective; reports a step once.
+  PetscErrorCode report_jumps(StepContext &ctx);
 
   particles::ParticleStore particles;
   const NumericsParams &params() const { return m_prm; }

@@ -8,7 +8,10 @@
 /// stage changes it by more than `ratio` times the fastest fluid speed at the start of the step
 /// (and by more than 10 g dt, so a tank starting from rest is quiet). Per stage, the largest
 /// jump of the step is reported with its particle. It only observes: no state changes, so a run
-/// with it on is bitwise the run with it off.
+/// with it on is bitwise the run with it off. A count is of particle-stages: one particle can
+/// jump in several stages of a step. The penetration check's reflection is not watched: like the
+/// wall push it only removes normal speed, at most the particle's own, so with a ratio >= 1 it
+/// can only follow a jump already counted upstream.
 #pragma once
 #include <cpm/core/types.hpp>
 #include <cpm/particles/particle_store.hpp>
@@ -40,7 +43,8 @@ public:
   void check(Stage s, const particles::ParticleStore &ps, const std::vector<Real> &u0, const std::vector<Real> &v0, const std::vector<Real> &u1,
              const std::vector<Real> &v1);
   /// Collective: sum this step's jumps over ranks; if any, the rank holding each stage's largest
-  /// prints it with describe(i) for its particle. Returns the step's global count in *count.
+  /// prints it with describe(i) for its particle (ties: the lowest rank). Returns the step's
+  /// global count in *count, then forgets them, so a second call for the step reports nothing.
   PetscErrorCode report(MPI_Comm comm, PetscInt step, Real t, const std::function<std::string(std::size_t)> &describe, PetscInt *count);
 
 private:
@@ -49,7 +53,7 @@ private:
     std::size_t i = 0;
     PetscInt n = 0;
   };
-  Real m_ratio = 0, m_limit = 0, m_vmax = 0;
+  Real m_ratio = 0, m_limit = 0, m_vmax = 0, m_floor = 0;
   std::array<Worst, n_stages> m_worst{};
   std::vector<Real> m_u, m_v;
 };

@@ -3,6 +3,7 @@
 /// ranks, and describes each stage's largest jump once, on the rank that owns it. Any rank count.
 #include <cpm/time/velocity_jumps.hpp>
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -67,7 +68,7 @@ TEST(VelocityJumps, QuietAtRestAndWhenOff)
   std::vector<Real> u0 = ps.u, v0 = ps.v;
   time::VelocityJumps jumps;
   jumps.configure(3.0);
-  // from rest the fastest speed is 0, so the floor 10 g dt decides: 0.049 m/s at dt = 5e-4
+  // with a fastest speed of 0 (a tank at rest) the floor 10 g dt decides: 0.049 m/s at dt = 5e-4
   jumps.begin_step(0.0, 10 * 9.81 * 5e-4);
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.v[i] -= 9.81 * 5e-4; // gravity for one step
   jumps.check(time::Stage::viscous, ps, u0, v0, ps.u, ps.v);
@@ -79,10 +80,41 @@ TEST(VelocityJumps, QuietAtRestAndWhenOff)
   PetscMPIInt size;
   MPI_Comm_size(comm, &size);
   EXPECT_EQ(count, size); // only the 0.05 m/s kick on each rank
+  // every rank's largest is the same: one rank (the lowest) describes it
+  EXPECT_EQ(d.who.size(), rank == 0 ? 1u : 0u);
+  ASSERT_EQ(jumps.report(comm, 1, 5e-4, d.fn(), &count), PETSC_SUCCESS);
+  EXPECT_EQ(count, 0) << "a step is reported once";
   time::VelocityJumps off;
   off.configure(0.0);
   off.begin_step(1.0, 0.0);
   off.check(time::Stage::pressure, ps, u0, v0, ps.u, ps.v);
   ASSERT_EQ(off.report(comm, 1, 5e-4, d.fn(), &count), PETSC_SUCCESS);
   EXPECT_EQ(count, 0);
+}
+
+TEST(VelocityJumps, RanksWithoutJumpsAndStagesOnDifferentRanks)
+{
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  PetscMPIInt rank, size;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  particles::ParticleStore ps = make_store(rank);
+  time::VelocityJumps jumps;
+  jumps.configure(3.0);
+  jumps.begin_step(1.0, 0.0);
+  jumps.mark(ps);
+  if (rank == size - 1) ps.u[4] += 5.0, ps.u[6] += 3.5; // collisions: only on the last rank
+  jumps.check_since_mark(time::Stage::collision, ps);
+  jumps.mark(ps);
+  if (rank == 0) ps.v[8] += 4.0; // shifting: only on rank 0
+  jumps.check_since_mark(time::Stage::shifting, ps);
+  Described d;
+  PetscInt count = -1;
+  ASSERT_EQ(jumps.report(comm, 3, 0.1, d.fn(), &count), PETSC_SUCCESS);
+  EXPECT_EQ(count, 3);
+  std::vector<std::size_t> expect;
+  if (rank == 0) expect.push_back(8);
+  if (rank == size - 1) expect.push_back(4);
+  std::sort(d.who.begin(), d.who.end()), std::sort(expect.begin(), expect.end());
+  EXPECT_EQ(d.who, expect);
 }
