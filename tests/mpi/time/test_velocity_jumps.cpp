@@ -30,15 +30,24 @@ struct Described {
 };
 } // namespace
 
-TEST(VelocityJumps, CountsOverLimitAndNamesTheLargestOnce)
-{
+// one rank's store and a monitor at the default ratio 3
+class VelocityJumpsTest : public ::testing::Test {
+protected:
+  void SetUp() override
+  {
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    ps = make_store(rank);
+    jumps.configure(3.0);
+  }
   MPI_Comm comm = PETSC_COMM_WORLD;
-  PetscMPIInt rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  particles::ParticleStore ps = make_store(rank);
+  PetscMPIInt rank = 0, size = 1;
+  particles::ParticleStore ps;
   time::VelocityJumps jumps;
-  jumps.configure(3.0);
+};
+
+TEST_F(VelocityJumpsTest, CountsOverLimitAndNamesTheLargestOnce)
+{
   jumps.begin_step(1.0, 10 * 9.81 * 1e-4); // limit max(3 x 1 m/s, 10 g dt) = 3 m/s
   jumps.mark(ps);
   ps.u[1] += 2.9;                        // under the limit
@@ -59,15 +68,9 @@ TEST(VelocityJumps, CountsOverLimitAndNamesTheLargestOnce)
   }
 }
 
-TEST(VelocityJumps, QuietAtRestAndWhenOff)
+TEST_F(VelocityJumpsTest, QuietAtRestAndWhenOff)
 {
-  MPI_Comm comm = PETSC_COMM_WORLD;
-  PetscMPIInt rank;
-  MPI_Comm_rank(comm, &rank);
-  particles::ParticleStore ps = make_store(rank);
   std::vector<Real> u0 = ps.u, v0 = ps.v;
-  time::VelocityJumps jumps;
-  jumps.configure(3.0);
   // with a fastest speed of 0 (a tank at rest) the floor 10 g dt decides: 0.049 m/s at dt = 5e-4
   jumps.begin_step(0.0, 10 * 9.81 * 5e-4);
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.v[i] -= 9.81 * 5e-4; // gravity for one step
@@ -77,8 +80,6 @@ TEST(VelocityJumps, QuietAtRestAndWhenOff)
   Described d;
   PetscInt count = -1;
   ASSERT_EQ(jumps.report(comm, 1, 5e-4, d.fn(), &count), PETSC_SUCCESS);
-  PetscMPIInt size;
-  MPI_Comm_size(comm, &size);
   EXPECT_EQ(count, size); // only the 0.05 m/s kick on each rank
   // every rank's largest is the same: one rank (the lowest) describes it
   EXPECT_EQ(d.who.size(), rank == 0 ? 1u : 0u);
@@ -92,15 +93,8 @@ TEST(VelocityJumps, QuietAtRestAndWhenOff)
   EXPECT_EQ(count, 0);
 }
 
-TEST(VelocityJumps, RanksWithoutJumpsAndStagesOnDifferentRanks)
+TEST_F(VelocityJumpsTest, RanksWithoutJumpsAndStagesOnDifferentRanks)
 {
-  MPI_Comm comm = PETSC_COMM_WORLD;
-  PetscMPIInt rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  particles::ParticleStore ps = make_store(rank);
-  time::VelocityJumps jumps;
-  jumps.configure(3.0);
   jumps.begin_step(1.0, 0.0);
   jumps.mark(ps);
   if (rank == size - 1) ps.u[4] += 5.0, ps.u[6] += 3.5; // collisions: only on the last rank
