@@ -48,14 +48,10 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   }
   // chunks of about a rank's share, so that each rank compresses its own rows
   const long long chunk = m_compression > 0 ? std::max<long long>(1024, ng / size + 1) : 0;
-  std::vector<double> pos(2 * n), vel(2 * n), p(n), rho(n);
-  std::vector<int> kind(n), fs(n), owner(n, rank), vertex(n);
-  std::vector<long long> gid(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pos[2 * i] = ps.x[i], pos[2 * i + 1] = ps.y[i], vel[2 * i] = ps.u[i], vel[2 * i + 1] = ps.v[i], p[i] = ps.p[i];
-    kind[i] = ps.kind[i], fs[i] = ps.free_surface[i], gid[i] = ps.gid[i], vertex[i] = (int)(offset + (long long)i);
-    if (density) rho[i] = (*density)[i];
-  }
+  // one field at a time through two buffers: the snapshot is written while the step's stencils
+  // and matrices are alive, so its buffers add to the run's peak memory
+  std::vector<double> dbuf;
+  std::vector<int> ibuf;
   bool ok;
   {
     H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
@@ -63,16 +59,34 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
     H5Id file(ok ? H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : -1, H5Fclose);
     ok = ok && agree(comm, file.ok());
     const int z = m_compression;
-    ok = ok && h5::write_rows(comm, file, "position", H5T_NATIVE_DOUBLE, pos, 2, ng, offset, chunk, z);
+    const auto pairs = [&](const char *name, const std::vector<Real> &a, const std::vector<Real> &b) {
+      dbuf.resize(2 * n);
+      for (std::size_t i = 0; i < n; ++i) dbuf[2 * i] = a[i], dbuf[2 * i + 1] = b[i];
+      return h5::write_rows(comm, file, name, H5T_NATIVE_DOUBLE, dbuf, 2, ng, offset, chunk, z);
+    };
+    const auto reals = [&](const char *name, const std::vector<Real> &a) {
+      dbuf.assign(a.begin(), a.begin() + (std::ptrdiff_t)n);
+      return h5::write_rows(comm, file, name, H5T_NATIVE_DOUBLE, dbuf, 1, ng, offset, chunk, z);
+    };
+    const auto ints = [&](const char *name, auto value_of) {
+      ibuf.resize(n);
+      for (std::size_t i = 0; i < n; ++i) ibuf[i] = value_of(i);
+      return h5::write_rows(comm, file, name, H5T_NATIVE_INT, ibuf, 1, ng, offset, chunk, z);
+    };
+    ok = ok && pairs("position", ps.x, ps.y);
     // the XDMF Polyvertex connectivity (0 .. N-1): readers such as meshio need it explicitly
-    ok = ok && h5::write_rows(comm, file, "vertex_index", H5T_NATIVE_INT, vertex, 1, ng, offset, chunk, z);
-    if (wants("velocity")) ok = ok && h5::write_rows(comm, file, "velocity", H5T_NATIVE_DOUBLE, vel, 2, ng, offset, chunk, z);
-    if (wants("pressure")) ok = ok && h5::write_rows(comm, file, "pressure", H5T_NATIVE_DOUBLE, p, 1, ng, offset, chunk, z);
-    if (wants("density") && density) ok = ok && h5::write_rows(comm, file, "density", H5T_NATIVE_DOUBLE, rho, 1, ng, offset, chunk, z);
-    if (wants("kind")) ok = ok && h5::write_rows(comm, file, "kind", H5T_NATIVE_INT, kind, 1, ng, offset, chunk, z);
-    if (wants("free_surface")) ok = ok && h5::write_rows(comm, file, "free_surface", H5T_NATIVE_INT, fs, 1, ng, offset, chunk, z);
-    if (wants("owner_rank")) ok = ok && h5::write_rows(comm, file, "owner_rank", H5T_NATIVE_INT, owner, 1, ng, offset, chunk, z);
-    if (wants("gid")) ok = ok && h5::write_rows(comm, file, "gid", H5T_NATIVE_LLONG, gid, 1, ng, offset, chunk, z);
+    ok = ok && ints("vertex_index", [&](std::size_t i) { return (int)(offset + (long long)i); });
+    if (wants("velocity")) ok = ok && pairs("velocity", ps.u, ps.v);
+    if (wants("pressure")) ok = ok && reals("pressure", ps.p);
+    if (wants("density") && density) ok = ok && reals("density", *density);
+    if (wants("kind")) ok = ok && ints("kind", [&](std::size_t i) { return (int)ps.kind[i]; });
+    if (wants("free_surface")) ok = ok && ints("free_surface", [&](std::size_t i) { return (int)ps.free_surface[i]; });
+    if (wants("owner_rank")) ok = ok && ints("owner_rank", [&](std::size_t) { return (int)rank; });
+    if (wants("gid")) {
+      dbuf = {}, ibuf = {};
+      std::vector<long long> gid(ps.gid.begin(), ps.gid.begin() + (std::ptrdiff_t)n);
+      ok = ok && h5::write_rows(comm, file, "gid", H5T_NATIVE_LLONG, gid, 1, ng, offset, chunk, z);
+    }
     double tv = t;
     long long sv = step;
     // attributes are collective metadata writes: every rank makes the same calls

@@ -1,5 +1,6 @@
 /// \file neighbor_list.cpp
 /// \brief Counting-sort cell list (cell = search radius) and CSR neighbour rows.
+#include <cpm/core/buffers.hpp>
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <algorithm>
 #include <cmath>
@@ -68,17 +69,27 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
     }
   }
   const Real r2 = radius * radius;
+  const auto candidates_of = [&](std::size_t i) {
+    const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
+    std::size_t c = 0;
+    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax)
+      c += m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1] - m_cell_start[(std::size_t)(ax * g.ny + ay0)];
+    return c;
+  };
+  // capacity for every candidate (about three times the entries kept) before the first row, so
+  // that the list never grows by copying, which held two lists at once and set the first step's
+  // peak memory; only the part written below becomes resident
+  std::size_t bound = 4096;
+  for (std::size_t i = 0; i < n_owned; ++i) bound += candidates_of(i);
+  reserve_fresh(m_index, bound);
   m_offset.assign(n_owned + 1, 0);
   std::size_t n = 0; // entries so far; m_index is kept longer than that, and cut to it at the end
   for (std::size_t i = 0; i < n_owned; ++i) {
     const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
     const long ax0 = std::max(0L, cx - 1), ax1 = std::min(g.nx - 1, cx + 1);
     const Real xi = x[i], yi = y[i];
-    std::size_t candidates = 0;
-    for (long ax = ax0; ax <= ax1; ++ax)
-      candidates += m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1] - m_cell_start[(std::size_t)(ax * g.ny + ay0)];
-    // room for every candidate, grown a few thousand entries at a time: the list ends at most
-    // that much longer than it needs while it is built
+    const std::size_t candidates = candidates_of(i);
+    // the size is grown a few thousand entries at a time, within the capacity above
     if (m_index.size() < n + candidates) m_index.resize(n + candidates + 4096);
     std::uint32_t *out = m_index.data();
     // cells (ax, cy - 1 .. cy + 1) are consecutive: one contiguous run per column, in the

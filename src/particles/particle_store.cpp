@@ -1,6 +1,8 @@
 /// \file particle_store.cpp
 /// \brief SoA storage operations: resize, pack/unpack of persistent records, permutation, compaction.
 #include <cpm/particles/particle_store.hpp>
+#include <cstring>
+#include <type_traits>
 
 namespace cpm::particles {
 
@@ -35,13 +37,27 @@ void ParticleStore::push_back(const ParticleRecord &r)
   ++n_owned;
 }
 
+namespace {
+/// a[k] = a[perm[k]] for k < n, through scratch (8 bytes per particle, whatever the field)
+template <class T> void gather(std::vector<T> &a, const std::vector<std::size_t> &perm, std::size_t n, std::vector<std::uint64_t> &scratch)
+{
+  static_assert(sizeof(T) <= sizeof(std::uint64_t) && std::is_trivially_copyable_v<T>);
+  unsigned char *buf = reinterpret_cast<unsigned char *>(scratch.data());
+  for (std::size_t k = 0; k < n; ++k) std::memcpy(buf + k * sizeof(T), &a[perm[k]], sizeof(T));
+  std::memcpy(a.data(), buf, n * sizeof(T));
+}
+} // namespace
+
 void ParticleStore::permute_owned(const std::vector<std::size_t> &perm)
 {
+  // field by field through one 8-byte scratch, not whole records (80 bytes a particle kept
+  // between steps)
   m_scratch.resize(n_owned);
-  for (std::size_t k = 0; k < n_owned; ++k) m_scratch[k] = record(perm[k]);
   n_ghost = 0;
   resize(n_owned);
-  for (std::size_t k = 0; k < n_owned; ++k) set_record(k, m_scratch[k]);
+  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny}) gather(*f, perm, n_owned, m_scratch);
+  gather(gid, perm, n_owned, m_scratch), gather(link, perm, n_owned, m_scratch);
+  gather(body, perm, n_owned, m_scratch), gather(kind, perm, n_owned, m_scratch);
 }
 
 void ParticleStore::compact_owned(const std::vector<std::uint8_t> &keep)

@@ -1,5 +1,6 @@
 /// \file ppe_solver.cpp
 /// \brief PPE numbering, CSR assembly straight into MatMPIAIJ's storage (no copy), and the KSP solve.
+#include <cpm/core/buffers.hpp>
 #include <cpm/core/events.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
 #include <algorithm>
@@ -190,6 +191,11 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
   m_rhs.assign(m_n_local, 0.0);
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
+  // a row has at most its neighbours and its diagonal: room for that up front, so the local
+  // block never grows by doubling while it is filled (only the part written becomes resident)
+  const std::size_t bound = nl.size() + ps.n_owned;
+  reserve_fresh(m_dj, bound), reserve_fresh(m_da, bound);
+  if (sparsify) reserve_fresh(m_pdj, bound), reserve_fresh(m_pda, bound);
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   // one row's entries, written by index: a row has at most its neighbours and its diagonal
   std::size_t longest = 0;

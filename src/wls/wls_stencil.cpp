@@ -1,5 +1,6 @@
 /// \file wls_stencil.cpp
 /// \brief Per-particle 5x5 (or 2x2 fallback) weighted least-squares fits with Eigen fixed-size matrices.
+#include <cpm/core/buffers.hpp>
 #include <cpm/wls/wls_stencil.hpp>
 #include <Eigen/Dense>
 #include <algorithm>
@@ -99,7 +100,9 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
   using Vec5 = Eigen::Matrix<Real, 5, 1>;
   using Mat5 = Eigen::Matrix<Real, 5, 5>;
   const std::size_t n = nl.offsets().size() - 1;
-  // every entry is written below, row by row (zero where unused): no separate clearing pass
+  // every entry is written below, row by row (zero where unused): no separate clearing pass, and
+  // nothing to keep when the arrays must grow
+  reserve_fresh(gx, nl.size()), reserve_fresh(gy, nl.size()), reserve_fresh(lap, nl.size());
   gx.resize(nl.size()), gy.resize(nl.size()), lap.resize(nl.size());
   order.assign(n, order_none);
   const auto clear_row = [&](std::size_t i) {

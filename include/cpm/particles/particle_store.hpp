@@ -50,7 +50,7 @@ public:
   void copy_owned_from(const ParticleStore &other);
 
 private:
-  std::vector<ParticleRecord> m_scratch;
+  std::vector<std::uint64_t> m_scratch; ///< permute_owned's, one field at a time
 };
 
 } // namespace cpm::particles
