@@ -245,10 +245,17 @@ bool expand_flume(CaseSpec &s, std::string *why)
     *why = "water.depth " + f2s(h0) + " leaves no water in the flume";
     return false;
   }
+  // A vertical face at the shoreline (a vertical seawall) rises through the surface: its foot is
+  // under water and the water ends at the surface against it. Taking the face's top as the
+  // shoreline's corner drew the bed to the crest in one straight line, which left the water over
+  // the beach out and put a wedge above the still level at the face.
+  double zs = profile_height(prof, xs);
   for (const auto &p : prof)
-    if (p[0] < xs) r.polygon.push_back(p);
-  r.polygon.push_back({xs, profile_height(prof, xs)});
-  for (double x = xs; x > x0; x -= dx) r.polygon.push_back({x, std::max(surface(x), profile_height(prof, x))});
+    if (p[0] == xs && p[1] < surface(xs)) zs = std::min(zs, surface(xs));
+  for (const auto &p : prof)
+    if (p[0] < xs || (p[0] == xs && p[1] < zs)) r.polygon.push_back(p);
+  r.polygon.push_back({xs, zs});
+  for (double x = xs - dx; x > x0; x -= dx) r.polygon.push_back({x, std::max(surface(x), profile_height(prof, x))});
   r.polygon.push_back({x0, surface(x0)});
   g.fluid.push_back(r);
 

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
@@ -785,4 +786,20 @@ TEST(ReadCaseFile, TooLarge) {
   std::string text, error;
   EXPECT_FALSE(read_case_file(f.path, &text, &error));
   EXPECT_NE(error.find("too large"), std::string::npos) << error;
+}
+
+TEST(CaseLoader, EveryShippedCaseLoads)
+{
+  // a case file in cases/ that a user runs must load as shipped, at its own defaults (the
+  // run-up case once asked for a crest closer to the flume's start than its wave's half-length)
+  std::size_t n = 0;
+  for (const auto &e : std::filesystem::directory_iterator(CPM_CASES_DIR)) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream in(e.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto r = load_case_text(text, e.path().string(), {});
+    EXPECT_TRUE(r.ok) << (r.errors.empty() ? e.path().string() : r.errors[0]);
+    ++n;
+  }
+  EXPECT_GE(n, 15u); // t1-t9, the direct starts, the tanks, the dam break, the run-up and the vertical wall
 }

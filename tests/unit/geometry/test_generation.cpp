@@ -1,5 +1,6 @@
 /// \file test_generation.cpp
 /// \brief Wall, dummy and fluid generation: spacing, corners without gaps or doubles, dummy links.
+#include <cpm/case/case_loader.hpp>
 #include <cpm/geometry/particle_generation.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
@@ -124,4 +125,43 @@ TEST(Generation, WaterMeetsASlopingBedWithoutAGap)
     EXPECT_NEAR(mean / l0, 1.0, 0.05) << "slope " << slope << ": mean distance of the first layer from the wall";
     EXPECT_GT(dmin, 0.5 * l0) << "slope " << slope << ": inside the wall particles' half cell";
   }
+}
+
+TEST(Generation, StillWaterMeetsAVerticalSeawallAtTheStillLevel)
+{
+  // T2's flume on S5: the vertical face rises through the still level at the shoreline. The water
+  // must fill the beach up to the face's foot and stop at the still level against it (it once
+  // ran the bed in a straight line to the crest: the beach in front of the wall dry, a wedge of
+  // water above the still level at the face).
+  const std::string text = R"(
+case: {name: s5}
+flume: {bed: [[0, 0], [7, 0], [15, 0.4]], wall_height: 0.6}
+water: {depth: 0.22}
+seawall: {slope: vertical, crest: [10.9, 0.256]}
+wave: {type: none}
+resolution: {l0: 0.02}
+time: {end: 1}
+)";
+  auto r = casefile::load_case_text(text, "s5.yaml", {});
+  ASSERT_TRUE(r.ok) << (r.errors.empty() ? "" : r.errors[0]);
+  const Real l0 = 0.02, h0 = 0.22, face = 10.9;
+  const auto bed = [](Real x) { return x < 7 ? 0.0 : 0.05 * (x - 7); };
+  std::size_t strip = 0;
+  for (const auto &p : geometry::generate(r.spec)) {
+    if (p.kind != Kind::fluid) continue;
+    EXPECT_LE(p.y, h0 + 1e-9) << "fluid above the still level at x = " << p.x;
+    EXPECT_LT(p.x, face) << "fluid behind the face at y = " << p.y;
+    if (p.x > 10.0) ++strip;
+  }
+  // every lattice point of the strip 10 < x < 10.9 more than l0/2 from the bed and the face,
+  // up to the row at the still level (rows at h0 - k l0, columns at multiples of l0)
+  std::size_t expected = 0;
+  for (long c = 501; c * l0 < face; ++c)
+    for (long k = 0; h0 - k * l0 > bed(c * l0); ++k) {
+      const Real x = c * l0, y = h0 - k * l0;
+      const Real d_bed = (y - bed(x)) / std::hypot(1.0, 0.05);
+      if (d_bed > 0.5 * l0 && face - x > 0.5 * l0) ++expected;
+    }
+  EXPECT_GT(expected, 80u);
+  EXPECT_EQ(strip, expected) << "the water over the beach in front of the face";
 }
