@@ -1,0 +1,118 @@
+# Resolved case: every key with its value (defaults included).
+# Loaded from: cases/vertical_wall.yaml
+case:
+  name: "vertical_wall"
+  description: "Solitary wave h0 = 0.22 m, H0 = 0.0638 m on a vertical seawall (S5)"
+fluid:
+  density: 1000
+  viscosity: 1e-06
+  gravity: [0, -9.81]
+# flume: expanded into walls 'bed' and 'paddle', one fluid region and the domain [[-0.14, -0.08], [15.08, 0.6799999999999999]]
+# bed with the seawall: [[0, 0], [7, 0], [10.9, 0.19500000000000003], [10.9, 0.256], [10.948, 0.256], [11.044770642201835, 0.20223853211009213], [15, 0.4]]
+flume:
+  bed: [[0, 0], [7, 0], [15, 0.4]]
+  wall_height: 0.6
+water:
+  depth: 0.22
+seawall:
+  type: section
+  slope: vertical
+  crest: [10.9, 0.256]
+  crest_width: 0.048
+  lee_run: 1.8
+  toe: bed
+  toe_level: 0.18
+wave:
+  type: paddle
+  height: 0.0638
+  input_height: 0.0638
+  time_origin_x: 5.9
+resolution:
+  l0: 0.02
+  jitter: 0
+  seed: 1
+time:
+  end: 16.61
+  mode: adaptive
+  dt: 0.002
+  cfl: 0.2
+  cfl_max: 0.25
+  on_cfl_breach: warn
+numerics:
+  weight: mps
+  support_ratio: 3.1
+  density_ratio: 2.1
+  arc_radius_ratio: 1
+  wet_sector_shrink_deg: 15
+  source: mixed
+  density_weight: 0.01
+  artificial_viscosity: 0
+  hyperviscosity: 0
+  dry_wall_surface: true
+  min_neighbors: 6
+  rcond_min: 1e-06
+  stencil_fallback_limit: 0.01
+  shifting:
+    enabled: true
+    scaling: step
+    coefficient: 0.05
+    max_fraction: 0.05
+    surface_tangential: true
+  collision:
+    enabled: true
+    distance_ratio: 0.8
+    restitution: 0.2
+  on_penetration: stop
+  on_escape: remove
+  wall_row: extrapolation
+  clamp_negative_pressure: true
+  wall_wet: proximity
+  surface_gradient: first
+  density_kernel: wendland
+  wall_min_fluid: 2
+probes:
+  - name: "g1"
+    type: gauge
+    x: 5.9
+  - name: "g22"
+    type: gauge
+    x: 10.462
+  - name: "g40"
+    type: gauge
+    x: 11.12
+  - name: "pw1"
+    type: pressure
+    face: "seaward"
+    fraction: 0.25  # at [10.9, 0.21025000000000002]
+  - name: "pw2"
+    type: pressure
+    face: "seaward"
+    fraction: 0.5  # at [10.9, 0.22550000000000003]
+  - name: "pw3"
+    type: pressure
+    face: "seaward"
+    fraction: 0.75  # at [10.9, 0.24075000000000002]
+  - name: "seaward"
+    type: force
+    face: "seaward"  # [[10.9, 0.19500000000000003], [10.9, 0.256]]
+  - name: "lee"
+    type: force
+    face: "lee"  # [[10.948, 0.256], [11.044770642201835, 0.20223853211009213]]
+  - name: "overtopping"
+    type: overtopping
+    x: 10.948
+  - name: "volume"
+    type: volume
+balance:
+  interval: 50
+  threshold: 1.05
+output:
+  dir: "/work/runs/vw_l002_fix/run"
+  snapshot_interval: 0.1
+  timeseries_interval: 0.01
+  monitor_every: 100
+  fields: [velocity, pressure, density, kind, gid, free_surface, owner_rank]
+  compression: 0
+  checkpoint_interval: 0
+  checkpoint_wall_interval: 900
+petsc: {}
