@@ -69,36 +69,43 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
     }
   }
   const Real r2 = radius * radius;
-  const auto candidates_of = [&](std::size_t i) {
-    const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
+  // particle i's 3x3 cells: columns ax0..ax1, each one contiguous run of cells ay0..ay1 in
+  // cell order, so a column's candidates are the items [first(ax), last(ax))
+  struct Window {
+    long ax0, ax1, ay0, ay1;
+  };
+  const auto window_of = [&](std::size_t i) {
+    const long cx = g.cx(x[i]), cy = g.cy(y[i]);
+    return Window{std::max(0L, cx - 1), std::min(g.nx - 1, cx + 1), std::max(0L, cy - 1), std::min(g.ny - 1, cy + 1)};
+  };
+  const auto first = [&](const Window &w, long ax) { return m_cell_start[(std::size_t)(ax * g.ny + w.ay0)]; };
+  const auto last = [&](const Window &w, long ax) { return m_cell_start[(std::size_t)(ax * g.ny + w.ay1) + 1]; };
+  const auto candidates_in = [&](const Window &w) {
     std::size_t c = 0;
-    for (long ax = std::max(0L, cx - 1); ax <= std::min(g.nx - 1, cx + 1); ++ax)
-      c += m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1] - m_cell_start[(std::size_t)(ax * g.ny + ay0)];
+    for (long ax = w.ax0; ax <= w.ax1; ++ax) c += last(w, ax) - first(w, ax);
     return c;
   };
   // capacity for every candidate (about three times the entries kept) before the first row, so
   // that the list never grows by copying, which held two lists at once and set the first step's
   // peak memory; only the part written below becomes resident
   std::size_t bound = 4096;
-  for (std::size_t i = 0; i < n_owned; ++i) bound += candidates_of(i);
+  for (std::size_t i = 0; i < n_owned; ++i) bound += candidates_in(window_of(i));
   reserve_fresh(m_index, bound);
   m_offset.assign(n_owned + 1, 0);
   std::size_t n = 0; // entries so far; m_index is kept longer than that, and cut to it at the end
   for (std::size_t i = 0; i < n_owned; ++i) {
-    const long cx = g.cx(x[i]), cy = g.cy(y[i]), ay0 = std::max(0L, cy - 1), ay1 = std::min(g.ny - 1, cy + 1);
-    const long ax0 = std::max(0L, cx - 1), ax1 = std::min(g.nx - 1, cx + 1);
+    const Window w = window_of(i);
     const Real xi = x[i], yi = y[i];
-    const std::size_t candidates = candidates_of(i);
+    const std::size_t candidates = candidates_in(w);
     // the size is grown a few thousand entries at a time, within the capacity above
     if (m_index.size() < n + candidates) m_index.resize(n + candidates + 4096);
     std::uint32_t *out = m_index.data();
-    // cells (ax, cy - 1 .. cy + 1) are consecutive: one contiguous run per column, in the
-    // same order as cell by cell. Every candidate is written and kept only if within reach: about
-    // a third of them are, in no pattern a branch predictor can follow (measured: the search
-    // 2.5x faster without the branch).
-    for (long ax = ax0; ax <= ax1; ++ax) {
-      const std::size_t k1 = m_cell_start[(std::size_t)(ax * g.ny + ay1) + 1];
-      for (std::size_t k = m_cell_start[(std::size_t)(ax * g.ny + ay0)]; k < k1; ++k) {
+    // Every candidate is written and kept only if within reach: about a third of them are, in
+    // no pattern a branch predictor can follow (measured: the search 2.5x faster without the
+    // branch).
+    for (long ax = w.ax0; ax <= w.ax1; ++ax) {
+      const std::size_t k1 = last(w, ax);
+      for (std::size_t k = first(w, ax); k < k1; ++k) {
         const Real dx = m_cell_x[k] - xi, dy = m_cell_y[k] - yi;
         out[n] = m_cell_items[k];
         n += (dx * dx + dy * dy < r2) & (m_cell_items[k] != i);

@@ -156,7 +156,7 @@ time: {end: 1}
   // every lattice point of the strip 10 < x < 10.9 more than l0/2 from the bed and the face,
   // up to the row at the still level (rows at h0 - k l0, columns at multiples of l0)
   std::size_t expected = 0;
-  for (long c = 501; c * l0 < face; ++c)
+  for (long c = std::lround(10.0 / l0) + 1; c * l0 < face; ++c)
     for (long k = 0; h0 - k * l0 > bed(c * l0); ++k) {
       const Real x = c * l0, y = h0 - k * l0;
       const Real d_bed = (y - bed(x)) / std::hypot(1.0, 0.05);
