@@ -116,9 +116,9 @@ def test_still_water_on_the_seawall_stays_put(still_seawall):
 
 
 @pytest.mark.xfail(strict=True, reason="validation.md section 2 asks max|v| < 1e-3 sqrt(g h) = 1.5 mm/s; on the sloping "
-                   "beach at l0 = 0.02 the still water gains an rms speed of 2 mm/s in 2 s, largest (2 cm/s) in the wedge "
-                   "over the seawall's toe that is 1-3 particles deep (docs/seawall.md section 7; 1.3 cm/s rms and 9 cm/s "
-                   "before the fill stopped leaving a gap next to sloping walls)")
+                   "beach at l0 = 0.02 the still water gains an rms speed of 2 mm/s in 2 s, largest (2.2 cm/s) over the "
+                   "beach and in the wedge over the seawall's toe: the mixed source's density term answering the fill next "
+                   "to the slopes, in proportion to its weight (docs/seawall.md section 7)")
 def test_still_water_on_the_seawall_meets_the_speed_criterion(still_seawall):
     snap = still_seawall.snapshot(-1)
     speed = np.hypot(snap.velocity[snap.fluid, 0], snap.velocity[snap.fluid, 1])
