@@ -47,6 +47,7 @@ numerics:
   source: mixed
   density_weight: 0.01
   artificial_viscosity: 0
+  hyperviscosity: 0
   dry_wall_surface: true
   min_neighbors: 6
   rcond_min: 1e-06
@@ -135,7 +136,7 @@ balance:
   interval: 50
   threshold: 1.05
 output:
-  dir: "/work/runs/paper_section4/runs/t5_S4"
+  dir: "/work/runs/ps4_s12/runs/t5_S4"
   snapshot_interval: 0.5
   timeseries_interval: 0.01
   monitor_every: 0
