@@ -26,6 +26,9 @@ time:
   mode: adaptive
   dt: 1.0e-3
   cfl: 0.2
+numerics:
+  packing:
+    iterations: 4000    # the fill packed next to the beach and the wall before t = 0 (docs/seawall.md section 7)
 probes:
   - {name: g_toe, type: gauge, x: 13.25}
   - {name: runup, type: runup}

@@ -31,6 +31,9 @@ time:
   mode: adaptive
   dt: 5.0e-4
   cfl: 0.2
+numerics:
+  packing:
+    iterations: 4000    # the fill packed next to the beach and the seawall before t = 0 (docs/seawall.md section 7)
 probes:
   - {name: g1, type: gauge, x: 5.9}
   - {name: g3, type: gauge, x: 7.6}

@@ -29,6 +29,7 @@ class Snapshot:
     free_surface: Optional[np.ndarray] = None
     owner_rank: Optional[np.ndarray] = None
     density: Optional[np.ndarray] = None
+    volume: Optional[np.ndarray] = None
     attrs: Dict[str, object] = field(default_factory=dict)
 
     @property
@@ -55,7 +56,7 @@ class Snapshot:
         return names + (["speed", "u", "v"] if self.velocity is not None else []) + ["x", "y"]
 
 
-SNAPSHOT_DATASETS = ("position", "velocity", "pressure", "density", "kind", "gid", "free_surface", "owner_rank")
+SNAPSHOT_DATASETS = ("position", "velocity", "pressure", "density", "volume", "kind", "gid", "free_surface", "owner_rank")
 
 
 @dataclass

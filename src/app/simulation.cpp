@@ -252,8 +252,10 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   m_next_checkpoint = m_spec.output.checkpoint_interval;
   // a continued run starts from the saved state exactly: no geometry refresh (it would reorder
   // the particles and the continuation would no longer equal the uninterrupted run)
-  if (m_restart_path.empty()) PetscCall(m_integ.refresh_geometry());
-  else PetscCall(restore_run_state());
+  if (m_restart_path.empty()) {
+    PetscCall(m_integ.refresh_geometry());
+    if (m_spec.numerics.packing.iterations > 0) PetscCall(pack_fill());
+  } else PetscCall(restore_run_state());
   PetscCall(PetscLogStagePop());
   PetscCall(open_timeseries());
   m_last_checkpoint_wall = MPI_Wtime();
@@ -660,6 +662,21 @@ PetscErrorCode Simulation::run()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode Simulation::pack_fill()
+{
+  const time::PackingReport &r = m_packing;
+  PetscFunctionBeginUser;
+  PetscCall(m_integ.pack(&m_packing));
+  m_packed = true;
+  PetscCall(PetscPrintf(m_comm,
+                        "packing: %" PetscInt_FMT " iterations (%s; last shifts: largest %.2e l0 below the surface region, %.2e anywhere, rms %.2e), %.1f s; density error rms %.2e / max %.2e -> %.2e / %.2e packed -> %.2e / %.2e with "
+                        "%" PetscInt_FMT " fitted volumes in [%.4f, %.4f]\n",
+                        r.iterations, r.converged ? "converged" : "the iteration limit", (double)r.last_shift_interior, (double)r.last_shift, (double)r.last_shift_rms, r.wall_time, (double)r.error_before[0], (double)r.error_before[1],
+                        (double)r.error_packed[0], (double)r.error_packed[1], (double)r.error_final[0], (double)r.error_final[1], r.fitted, (double)r.vol_min,
+                        (double)r.vol_max));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 std::string Simulation::provenance_json() const
 {
   // what produced these numbers: code, libraries, machine, the case and the solver options
@@ -798,6 +815,14 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   }
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
      << ", \"dry_wall_contact\": " << m_dry_contact << "},\n";
+  if (m_packed) {
+    const time::PackingReport &r = m_packing;
+    js << "  \"packing\": {\"iterations\": " << r.iterations << ", \"converged\": " << (r.converged ? "true" : "false") << ", \"last_shift_l0\": " << num(r.last_shift) << ", \"last_shift_rms_l0\": " << num(r.last_shift_rms) << ", \"last_shift_interior_l0\": " << num(r.last_shift_interior)
+       << ", \"density_error_rms\": [" << num(r.error_before[0]) << ", " << num(r.error_packed[0]) << ", " << num(r.error_final[0]) << "], \"density_error_max\": ["
+       << num(r.error_before[1]) << ", " << num(r.error_packed[1]) << ", " << num(r.error_final[1]) << "], \"fitted_volumes\": " << r.fitted
+       << ", \"volume_min\": " << num(r.vol_min) << ", \"volume_max\": " << num(r.vol_max) << ", \"cg_iterations\": " << r.cg_iterations
+       << ", \"wall_time_s\": " << num(r.wall_time) << "},\n";
+  }
   js << "  \"status\": \"" << m_status << "\",\n";
   Real bulge_v = 0, bulge_ke = 0;
   if (m_spec.wave.type != casefile::WaveSpec::Type::none) {

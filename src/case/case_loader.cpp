@@ -637,9 +637,10 @@ const std::vector<std::string> kResolution = {"l0", "jitter", "seed"};
 const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "on_cfl_breach"};
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
                                             "source", "density_weight", "artificial_viscosity", "hyperviscosity", "dry_wall_surface", "min_neighbors",
-                                            "rcond_min", "stencil_fallback_limit", "shifting", "collision", "on_penetration", "on_escape", "wall_row",
+                                            "rcond_min", "stencil_fallback_limit", "shifting", "packing", "collision", "on_penetration", "on_escape", "wall_row",
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
 const std::vector<std::string> kShifting = {"enabled", "scaling", "coefficient", "max_fraction", "surface_tangential"};
+const std::vector<std::string> kPacking = {"iterations", "tolerance", "volumes"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every", "fields", "compression", "checkpoint_interval",
                                          "checkpoint_wall_interval"};
@@ -1380,6 +1381,12 @@ private:
       opt_bool(g, "surface_tangential", &m.shifting.surface_tangential);
     }
     {
+      Fields g = open_map(f.get("packing"), f.owner, "numerics.packing", kPacking);
+      opt_integer(g, "iterations", &m.packing.iterations, 0, 1000000);
+      opt_number(g, "tolerance", &m.packing.tolerance, Range::oo(0, 1));
+      opt_bool(g, "volumes", &m.packing.volumes);
+    }
+    {
       Fields g = open_map(f.get("collision"), f.owner, "numerics.collision", kCollision);
       opt_bool(g, "enabled", &m.collision.enabled);
       opt_number(g, "distance_ratio", &m.collision.distance_ratio, Range::oo(0, 1));
@@ -1393,6 +1400,9 @@ private:
     opt_enum(f, "surface_gradient", &m.surface_gradient, {"second", "first"});
     opt_enum(f, "density_kernel", &m.density_kernel, {"mps", "wendland"});
     opt_integer(f, "wall_min_fluid", &m.wall_min_fluid, 0, 12);
+    if (m.packing.iterations > 0 && m.packing.volumes && m.density_kernel != NumericsSpec::DensityKernel::wendland)
+      err(f.get("packing"), "numerics.packing.volumes", "fitted volumes need numerics.density_kernel: wendland (the MPS weight is infinite at r = 0, where a "
+                                                       "particle's own volume enters); set volumes: false or the Wendland kernel");
   }
 
   void do_probes(const Fields &top, CaseSpec &s) {
@@ -1963,6 +1973,10 @@ std::string to_yaml(const CaseSpec &s) {
     o << "    coefficient: " << num_text(m.shifting.coefficient) << "\n";
     o << "    max_fraction: " << num_text(m.shifting.max_fraction) << "\n";
     o << "    surface_tangential: " << b2s(m.shifting.surface_tangential) << "\n";
+    o << "  packing:\n";
+    o << "    iterations: " << m.packing.iterations << "\n";
+    o << "    tolerance: " << num_text(m.packing.tolerance) << "\n";
+    o << "    volumes: " << b2s(m.packing.volumes) << "\n";
     o << "  collision:\n";
     o << "    enabled: " << b2s(m.collision.enabled) << "\n";
     o << "    distance_ratio: " << num_text(m.collision.distance_ratio) << "\n";

@@ -6,7 +6,7 @@ namespace cpm::events {
 PetscClassId classid = 0;
 PetscLogStage stage_setup = 0, stage_timeloop = 0, stage_output = 0;
 PetscLogEvent migrate = 0, halo_build = 0, halo_update = 0, neigh_build = 0, free_surface = 0, wls_build = 0,
-              predictor = 0, ppe_assemble = 0, ppe_solve = 0, corrector = 0, regularise = 0, probes = 0, write = 0, checkpoint = 0;
+              predictor = 0, ppe_assemble = 0, ppe_solve = 0, corrector = 0, regularise = 0, probes = 0, write = 0, checkpoint = 0, packing = 0;
 
 PetscErrorCode register_all()
 {
@@ -32,6 +32,7 @@ PetscErrorCode register_all()
   PetscCall(PetscLogEventRegister("CpmProbeSample", classid, &probes));
   PetscCall(PetscLogEventRegister("CpmWrite", classid, &write));
   PetscCall(PetscLogEventRegister("CpmCheckpoint", classid, &checkpoint));
+  PetscCall(PetscLogEventRegister("CpmPacking", classid, &packing));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace cpm::events

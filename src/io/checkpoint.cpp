@@ -11,7 +11,8 @@ namespace cpm::io {
 
 namespace {
 constexpr const char *kFormat = "cpm-petsc checkpoint 1";
-const char *const kRealFields[] = {"x", "y", "u", "v", "p", "nx", "ny"};
+const char *const kRealFields[] = {"x", "y", "u", "v", "p", "nx", "ny", "vol"};
+constexpr int kReals = 8; // "vol" last: a checkpoint written before it existed reads as volume 1
 const char *const kIntFields[] = {"gid", "link", "body", "kind"};
 
 /// A small array written by rank 0 alone into a dataset every rank creates (collective metadata).
@@ -97,7 +98,7 @@ PetscErrorCode write_checkpoint(MPI_Comm comm, const std::string &path, const pa
   const std::string tmp = path + ".tmp";
   {
     std::string why, dir = path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/'));
-    const bool room = rank != 0 || h5::room_for(dir.empty() ? "." : dir, (double)ng * 88.0 + 262144.0, &why);
+    const bool room = rank != 0 || h5::room_for(dir.empty() ? "." : dir, (double)ng * 96.0 + 262144.0, &why);
     PetscCall(collective_check(comm, !room, "cannot write checkpoint " + path + ": " + why, PETSC_ERR_FILE_WRITE));
   }
   bool ok;
@@ -109,9 +110,9 @@ PetscErrorCode write_checkpoint(MPI_Comm comm, const std::string &path, const pa
     if (ok) ok = h5::agree(comm, h5::write_string_attr(file, "format", kFormat));
     h5::Id g(ok ? H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT) : -1, H5Gclose);
     ok = ok && h5::agree(comm, g.ok());
-    const std::vector<Real> *reals[] = {&ps.x, &ps.y, &ps.u, &ps.v, &ps.p, &ps.nx, &ps.ny};
+    const std::vector<Real> *reals[] = {&ps.x, &ps.y, &ps.u, &ps.v, &ps.p, &ps.nx, &ps.ny, &ps.vol};
     std::vector<double> buf(n);
-    for (int f = 0; f < 7 && ok; ++f) {
+    for (int f = 0; f < kReals && ok; ++f) {
       std::copy(reals[f]->begin(), reals[f]->begin() + n, buf.begin());
       ok = h5::write_rows(comm, g, kRealFields[f], H5T_NATIVE_DOUBLE, buf, 1, ng, offset);
     }
@@ -180,9 +181,10 @@ PetscErrorCode read_checkpoint_particles(MPI_Comm comm, const std::string &path,
       if (!own_slice || r < rank) first += own_slice ? counts[r] : 0;
       if (!own_slice || r == rank) count += counts[r];
     }
-    std::vector<double> re[7];
+    std::vector<double> re[kReals];
     std::vector<long long> in[4];
-    for (int f = 0; f < 7 && why.empty(); ++f)
+    const bool has_vol = why.empty() && h5::rows_of(file, "particles/vol") >= 0;
+    for (int f = 0; f < (has_vol ? kReals : kReals - 1) && why.empty(); ++f)
       if (!h5::read_rows(file, (std::string("particles/") + kRealFields[f]).c_str(), H5T_NATIVE_DOUBLE, 1, first, count, &re[f])) why = std::string("cannot read /particles/") + kRealFields[f];
     for (int f = 0; f < 4 && why.empty(); ++f)
       if (!h5::read_rows(file, (std::string("particles/") + kIntFields[f]).c_str(), H5T_NATIVE_LLONG, 1, first, count, &in[f])) why = std::string("cannot read /particles/") + kIntFields[f];
@@ -190,7 +192,7 @@ PetscErrorCode read_checkpoint_particles(MPI_Comm comm, const std::string &path,
       out->resize((std::size_t)count);
       for (long long i = 0; i < count; ++i)
         (*out)[i] = particles::ParticleRecord{re[0][i], re[1][i], re[2][i], re[3][i], re[4][i], re[5][i], re[6][i], (GlobalId)in[0][i], (GlobalId)in[1][i],
-                                              (std::int32_t)in[2][i], (std::int8_t)in[3][i]};
+                                              (std::int32_t)in[2][i], (std::int8_t)in[3][i], has_vol ? re[7][i] : 1.0};
     }
   }
   PetscCall(collective_check(comm, !why.empty(), "-restart " + path + ": " + why, PETSC_ERR_FILE_READ));

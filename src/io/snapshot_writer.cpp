@@ -41,9 +41,9 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
   const std::string rel = file_name(step), path = m_dir + "/" + rel, tmp = path + ".tmp";
   {
     // the uncompressed size bounds what the file needs: 20 bytes of position and index and at most
-    // 52 of the optional fields per particle, and the metadata
+    // 60 of the optional fields per particle, and the metadata
     std::string why;
-    const bool room = rank != 0 || h5::room_for(m_dir + "/snapshots", (double)ng * 72.0 + 65536.0, &why);
+    const bool room = rank != 0 || h5::room_for(m_dir + "/snapshots", (double)ng * 80.0 + 65536.0, &why);
     PetscCall(collective_check(comm, !room, "cannot write snapshot " + path + ": " + why, PETSC_ERR_FILE_WRITE));
   }
   // chunks of about a rank's share, so that each rank compresses its own rows
@@ -79,6 +79,7 @@ PetscErrorCode SnapshotWriter::write(MPI_Comm comm, const particles::ParticleSto
     if (wants("velocity")) ok = ok && pairs("velocity", ps.u, ps.v);
     if (wants("pressure")) ok = ok && reals("pressure", ps.p);
     if (wants("density") && density) ok = ok && reals("density", *density);
+    if (wants("volume")) ok = ok && reals("volume", ps.vol);
     if (wants("kind")) ok = ok && ints("kind", [&](std::size_t i) { return (int)ps.kind[i]; });
     if (wants("free_surface")) ok = ok && ints("free_surface", [&](std::size_t i) { return (int)ps.free_surface[i]; });
     if (wants("owner_rank")) ok = ok && ints("owner_rank", [&](std::size_t) { return (int)rank; });
@@ -133,6 +134,7 @@ PetscErrorCode SnapshotWriter::write_xdmf(MPI_Comm comm)
       attr("velocity", "Vector", 2, "Float", 8);
       attr("pressure", "Scalar", 1, "Float", 8);
       attr("density", "Scalar", 1, "Float", 8);
+      attr("volume", "Scalar", 1, "Float", 8);
       attr("kind", "Scalar", 1, "Int", 4);
       attr("free_surface", "Scalar", 1, "Int", 4);
       attr("owner_rank", "Scalar", 1, "Int", 4);

@@ -8,7 +8,7 @@ namespace cpm::particles {
 
 void ParticleStore::resize(std::size_t n)
 {
-  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny}) f->resize(n);
+  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny, &vol}) f->resize(n);
   gid.resize(n);
   link.resize(n);
   body.resize(n);
@@ -19,13 +19,13 @@ void ParticleStore::resize(std::size_t n)
 
 ParticleRecord ParticleStore::record(std::size_t i) const
 {
-  return ParticleRecord{x[i], y[i], u[i], v[i], p[i], nx[i], ny[i], gid[i], link[i], body[i], kind[i]};
+  return ParticleRecord{x[i], y[i], u[i], v[i], p[i], nx[i], ny[i], gid[i], link[i], body[i], kind[i], vol[i]};
 }
 
 void ParticleStore::set_record(std::size_t i, const ParticleRecord &r)
 {
   x[i] = r.x, y[i] = r.y, u[i] = r.u, v[i] = r.v, p[i] = r.p, nx[i] = r.nx, ny[i] = r.ny;
-  gid[i] = r.gid, link[i] = r.link, body[i] = r.body, kind[i] = r.kind;
+  gid[i] = r.gid, link[i] = r.link, body[i] = r.body, kind[i] = r.kind, vol[i] = r.vol;
   free_surface[i] = 0;
   row[i] = -1;
 }
@@ -55,7 +55,7 @@ void ParticleStore::permute_owned(const std::vector<std::size_t> &perm)
   m_scratch.resize(n_owned);
   n_ghost = 0;
   resize(n_owned);
-  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny}) gather(*f, perm, n_owned, m_scratch);
+  for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny, &vol}) gather(*f, perm, n_owned, m_scratch);
   gather(gid, perm, n_owned, m_scratch), gather(link, perm, n_owned, m_scratch);
   gather(body, perm, n_owned, m_scratch), gather(kind, perm, n_owned, m_scratch);
 }
@@ -78,7 +78,7 @@ void ParticleStore::copy_owned_from(const ParticleStore &o)
   const std::size_t n = o.n_owned;
   auto take = [n](auto &dst, const auto &src) { dst.assign(src.begin(), src.begin() + n); };
   take(x, o.x), take(y, o.y), take(u, o.u), take(v, o.v), take(p, o.p), take(nx, o.nx), take(ny, o.ny);
-  take(gid, o.gid), take(link, o.link), take(body, o.body), take(kind, o.kind);
+  take(gid, o.gid), take(link, o.link), take(body, o.body), take(kind, o.kind), take(vol, o.vol);
   take(free_surface, o.free_surface), take(row, o.row);
   n_owned = n, n_ghost = 0;
 }

@@ -81,7 +81,7 @@ void Integrator::set_line_counters(const std::vector<long long> &v)
 
 void Integrator::set_body_time(Real t)
 {
-  if (m_paddle) m_walls.set_body_acceleration(1, m_paddle->acceleration(t), 0);
+  if (m_paddle) m_walls.set_body_acceleration(1, m_paddle->acceleration(t), 0), m_paddle_offset = m_paddle->position(t) - m_paddle_rest;
 }
 
 void Integrator::count_crossings()
@@ -134,6 +134,7 @@ void Integrator::move_bodies(Real t_new, Real dt)
   if (!m_paddle) return;
   ParticleStore &ps = particles;
   const Real shift = m_paddle->position(t_new) - m_paddle->position(t_new - dt), U = m_paddle->velocity(t_new);
+  m_paddle_offset = m_paddle->position(t_new) - m_paddle_rest;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.body[i] == 1) ps.x[i] += shift, ps.u[i] = U, ps.v[i] = 0;
   m_walls.set_body_acceleration(1, m_paddle->acceleration(t_new), 0);
@@ -209,14 +210,10 @@ PetscErrorCode Integrator::decompose(StepContext *ctx)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Integrator::build_geometry(StepContext *ctx)
+PetscErrorCode Integrator::detect_surface(PetscInt *dry_contacts)
 {
   ParticleStore &ps = particles;
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(events::neigh_build, 0, 0, 0, 0));
-  m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
-  PetscCall(PetscLogEventEnd(events::neigh_build, 0, 0, 0, 0));
-
   PetscCall(PetscLogEventBegin(events::free_surface, 0, 0, 0, 0));
   surface::ArcParams arc{m_prm.spec.arc_radius_ratio * m_prm.l0, m_prm.spec.wet_sector_shrink_deg * M_PI / 180.0, 1.2 * m_prm.l0};
   arc.wall_min_fluid = m_prm.spec.wall_min_fluid;
@@ -225,13 +222,26 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
   PetscCall(m_halo.update(ps.free_surface));
   m_walls.resolve_links(ps);
   m_walls.dummy_flags(ps);
-  PetscInt dry = 0;
+  *dry_contacts = 0;
   if (m_prm.spec.dry_wall_surface) {
-    dry = (PetscInt)m_walls.dry_wall_contact(ps, m_nl, 1.1 * m_prm.l0);
+    *dry_contacts = (PetscInt)m_walls.dry_wall_contact(ps, m_nl, 1.1 * m_prm.l0);
     PetscCall(m_halo.update(ps.free_surface));
     m_walls.dummy_flags(ps);
   }
   PetscCall(PetscLogEventEnd(events::free_surface, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::build_geometry(StepContext *ctx)
+{
+  ParticleStore &ps = particles;
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::neigh_build, 0, 0, 0, 0));
+  m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
+  PetscCall(PetscLogEventEnd(events::neigh_build, 0, 0, 0, 0));
+
+  PetscInt dry = 0;
+  PetscCall(detect_surface(&dry));
 
   PetscCall(PetscLogEventBegin(events::wls_build, 0, 0, 0, 0));
   const double t_wls = MPI_Wtime();
@@ -353,17 +363,21 @@ Real Integrator::number_density(std::size_t i, bool *truncated) const
   // the MPS weight within r_e, or the Wendland kernel over the stencil support r_d (the wall and
   // two dummy layers cover it for every fluid row); truncated: a free-surface fluid neighbour
   // inside the sum's reach, so the missing air shortens it
+  // Each neighbour counts with its volume (1 unless the packing fitted it), and the particle's
+  // own volume beyond 1 counts through W(0): the sum over the lattice, n0, leaves the particle
+  // itself out, so with unit volumes this is that sum exactly.
   const ParticleStore &ps = particles;
   Real n = 0;
   bool cut = false;
   for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
     const std::size_t j = m_nl[k];
     const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
-    if (m_wendland) n += m_kernel(r);
+    if (m_wendland) n += ps.vol[j] * m_kernel(r);
     else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
     cut |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < m_prm.r_e);
   }
   *truncated = cut;
+  if (m_wendland) n += (ps.vol[i] - 1.0) * m_kernel(0.0);
   return n;
 }
 
@@ -472,7 +486,7 @@ void Integrator::collide()
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.u[i] += m_du[i], ps.v[i] += m_dv[i];
 }
 
-PetscErrorCode Integrator::shift(Real dt)
+PetscErrorCode Integrator::shift_displacements(Real dt)
 {
   // Fickian shifting (Lind et al. 2012): dr = -A h^2 grad C, grad C from the Wendland kernel with
   // support r_d over every neighbour (solids included, so walls push). In the surface region
@@ -489,6 +503,7 @@ PetscErrorCode Integrator::shift(Real dt)
   PetscFunctionBeginUser;
   m_dx.assign(n, 0.0), m_dy.assign(n, 0.0);
   m_sn_x.assign(n, 0.0), m_sn_y.assign(n, 0.0);
+  m_shift_region.assign(ps.n_owned, 0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
     Real cx = 0, cy = 0;
@@ -508,6 +523,7 @@ PetscErrorCode Integrator::shift(Real dt)
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
     Real sx = m_dx[i], sy = m_dy[i];
+    m_shift_region[i] = ps.free_surface[i];
     if (m_prm.spec.shifting.surface_tangential) {
       // the normal of this particle if on the surface, else of the nearest surface neighbour
       Real nx = m_sn_x[i], ny = m_sn_y[i], best = ps.free_surface[i] ? 0 : 1e300;
@@ -519,6 +535,7 @@ PetscErrorCode Integrator::shift(Real dt)
         region = true;
         if (r < best) best = r, nx = m_sn_x[j], ny = m_sn_y[j];
       }
+      m_shift_region[i] = region;
       if (region) {
         const Real sn = sx * nx + sy * ny;
         sx -= sn * nx, sy -= sn * ny;
@@ -526,8 +543,43 @@ PetscErrorCode Integrator::shift(Real dt)
     }
     const Real s = dist(sx, sy);
     if (s > cap) sx *= cap / s, sy *= cap / s;
+    respect_wall_cells(i, &sx, &sy);
     m_dx[i] = sx, m_dy[i] = sy;
   }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void Integrator::respect_wall_cells(std::size_t i, Real *sx, Real *sy) const
+{
+  // Shifting must not carry fluid into a wall particle's half cell (closer than l0/2 to the wall
+  // line): next to a slope the kernel sum has hollows between the wall particles at about l0/2,
+  // so shifting drew particles there and keep_off_walls put them back, step after step (a
+  // packed fill next to T2's beach: two particles pushed at every iteration, sliding along the
+  // slope as they went). The part of the shift towards the wall is cut to what keeps 0.55 l0:
+  // stopping at l0/2 itself left packed particles where the least motion towards the wall (still
+  // water's round-off) made a push at every step.
+  const ParticleStore &ps = particles;
+  bool near_wall = false;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !near_wall; ++k) near_wall = !is_fluid(ps, m_nl[k]);
+  if (!near_wall) return;
+  const Real dmin = 0.55 * m_prm.l0, xe = m_paddle_offset;
+  for (const auto &s0 : m_segments) {
+    const Real shift = s0.body == 1 ? xe : 0.0;
+    const Real ax = s0.ax + shift, bx = s0.bx + shift, dx = bx - ax, dy = s0.by - s0.ay;
+    const Real t = ((ps.x[i] - ax) * dx + (ps.y[i] - s0.ay) * dy) / (dx * dx + dy * dy);
+    if (t <= 0 || t >= 1) continue;
+    const Real d = (ps.x[i] - ax) * s0.nx + (ps.y[i] - s0.ay) * s0.ny, sn = *sx * s0.nx + *sy * s0.ny;
+    if (d < 0 || sn >= 0 || d + sn >= dmin) continue;
+    const Real keep = std::min(Real(0), dmin - d);
+    *sx += (keep - sn) * s0.nx, *sy += (keep - sn) * s0.ny;
+  }
+}
+
+PetscErrorCode Integrator::shift(Real dt)
+{
+  ParticleStore &ps = particles;
+  PetscFunctionBeginUser;
+  PetscCall(shift_displacements(dt));
   // all the velocity corrections from the unshifted field first: updating in place let a
   // particle's gradient see the neighbours already corrected before it, so the result depended
   // on the particle order (and with it on the rank count and the slab cuts)

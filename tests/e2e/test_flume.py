@@ -92,9 +92,10 @@ def test_flume_conserves_particles_and_walls_hold(t2_coarse):
 
 @pytest.fixture(scope="module")
 def still_seawall(tmp_path_factory, exe):
-    """No wave: still water seaward of the S1 seawall at l0 = 0.02 for 2 s."""
+    """No wave: still water seaward of the S1 seawall at l0 = 0.02 until 6.5 s, when T2's wave
+    would reach the beach in front of the seawall (snapshots at 0, 2, 4, 6 and 6.5 s)."""
     out = tmp_path_factory.mktemp("still_seawall")
-    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.0, "output.snapshot_interval": 0})
+    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 6.5, "output.snapshot_interval": 2.0})
     return load_run(str(out))
 
 
@@ -115,14 +116,73 @@ def test_still_water_on_the_seawall_stays_put(still_seawall):
     assert np.all(s["volume.volume"] == s["volume.volume"][0])
 
 
-@pytest.mark.xfail(strict=True, reason="validation.md section 2 asks max|v| < 1e-3 sqrt(g h) = 1.5 mm/s; on the sloping "
-                   "beach at l0 = 0.02 the still water gains an rms speed of 2 mm/s in 2 s, largest (2.2 cm/s) over the "
-                   "beach and in the wedge over the seawall's toe: the mixed source's density term answering the fill next "
-                   "to the slopes, in proportion to its weight (docs/seawall.md section 7)")
+def fluid_speeds(run, t=None):
+    """Fluid speeds of the snapshot at time t (the last if None)."""
+    snaps = [run.snapshot(i) for i in range(len(run.snapshot_files()))] if t is not None else [run.snapshot(-1)]
+    snap = next(sn for sn in snaps if t is None or abs(sn.time - t) < 1e-9)
+    return np.hypot(snap.velocity[snap.fluid, 0], snap.velocity[snap.fluid, 1])
+
+
 def test_still_water_on_the_seawall_meets_the_speed_criterion(still_seawall):
+    """validation.md section 2: max |v| < 1e-3 sqrt(g h) = 1.5 mm/s, here at 2 s on the packed
+    fill (t2.yaml packs it; measured 0.3 mm/s at most, docs/seawall.md section 7)."""
+    assert np.max(fluid_speeds(still_seawall, 2.0)) < 1e-3 * math.sqrt(G * 0.22)
+
+
+def test_the_wave_meets_quiet_water(still_seawall):
+    """From 3 s on, a disturbance grows in the 1-3-particle-deep water over the seawall's toe and
+    saturates (docs/seawall.md section 7): at 6.5 s, when T2's wave arrives, 1.0 mm/s rms and
+    22 mm/s at most on the packed fill (from the fill as generated: 19 mm/s rms, 0.29 m/s at
+    most, 400 particles above 1 cm/s)."""
+    speed = fluid_speeds(still_seawall)
+    assert np.sqrt(np.mean(speed ** 2)) < 3e-3
+    assert np.max(speed) < 0.06
+    assert np.sum(speed > 0.01) < 40
+
+
+def test_the_packing_makes_the_fill_a_rest_state(still_seawall):
+    """The fill as generated is off n0 by about 22% next to the slopes; after the packing and the
+    volume fit the number density is n0 to round-off wherever the density term acts, the volumes
+    stay near l0^2, and shifting no longer pushes fluid into the walls' half cell."""
+    pk = still_seawall.summary["packing"]
+    assert pk["density_error_max"][0] > 0.1           # the lattice cut by the slopes
+    assert pk["density_error_max"][1] < 0.05          # shifting alone
+    assert pk["density_error_max"][2] < 1e-9          # with the fitted volumes
+    assert pk["fitted_volumes"] > 1000
+    assert 0.9 < pk["volume_min"] < 1.0 < pk["volume_max"] < 1.1
+    assert pk["iterations"] == 4000 and pk["last_shift_rms_l0"] < 1e-4
+    assert still_seawall.summary["wall_pushes"] == 0
+    # the volumes travel with the particles into the snapshots; solids keep l0^2
     snap = still_seawall.snapshot(-1)
-    speed = np.hypot(snap.velocity[snap.fluid, 0], snap.velocity[snap.fluid, 1])
-    assert np.max(speed) < 1e-3 * math.sqrt(G * 0.22)
+    assert np.all(snap.volume[~snap.fluid] == 1.0)
+    assert np.sum(snap.volume[snap.fluid] != 1.0) == pk["fitted_volumes"]
+    assert snap.volume.min() == pytest.approx(pk["volume_min"], rel=1e-9)  # summary.json has 10 digits
+
+
+def test_still_water_without_the_packing_moves(tmp_path, exe):
+    """The criterion above can fail: the same still water from the fill as generated moves at
+    22 mm/s next to the slopes within 2 s (the density term answering the fill)."""
+    run_case("t2", tmp_path, ranks=1, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.0,
+                                             "output.snapshot_interval": 0, "numerics.packing.iterations": 0})
+    run = load_run(str(tmp_path))
+    assert "packing" not in run.summary
+    assert np.max(fluid_speeds(run)) > 5e-3
+
+
+def test_packing_is_independent_of_the_rank_count(tmp_path, exe):
+    """The packed fill and its volumes on 1, 2 and 3 ranks agree to round-off (1000 iterations, one step)."""
+    blocks = []
+    for ranks in (1, 2, 3):
+        out = tmp_path / f"np{ranks}"
+        run_case("t2", out, ranks=ranks, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2e-3,
+                                                "output.snapshot_interval": 0, "numerics.packing.iterations": 1000})
+        blocks.append(load_run(str(out)).summary["packing"])
+    for b in blocks[1:]:
+        assert b["iterations"] == blocks[0]["iterations"] and b["fitted_volumes"] == blocks[0]["fitted_volumes"]
+        for key in ("volume_min", "volume_max"):
+            assert b[key] == pytest.approx(blocks[0][key], rel=1e-9), key
+        for key in ("density_error_rms", "density_error_max"):
+            assert b[key][1] == pytest.approx(blocks[0][key][1], rel=1e-6), key
 
 
 def test_overtopping_and_removal_are_counted_exactly(tmp_path, exe):

@@ -16,7 +16,9 @@ import pytest
 
 from conftest import ENV, ROOT, run_case
 
-T2 = {"resolution.l0": 0.04, "time.end": 3.0, "output.snapshot_interval": 0.005, "output.timeseries_interval": 0}
+# the fill as generated: the writer's tests compare the initial state bitwise across rank counts,
+# and the packed fill agrees across them to round-off only (test_flume.py)
+T2 = {"resolution.l0": 0.04, "time.end": 3.0, "output.snapshot_interval": 0.005, "output.timeseries_interval": 0, "numerics.packing.iterations": 0}
 PY = "/usr/bin/python3"
 PYENV = dict(ENV, PYTHONPATH=str(ROOT / "python"))
 
@@ -76,7 +78,7 @@ def test_xdmf_read_by_meshio(runs, ranks):
             t, point_data, _ = reader.read_data(k)
             with h5py.File(f, "r") as h:
                 assert t == pytest.approx(float(h.attrs["time"]), abs=1e-12)
-                for name in ("pressure", "velocity", "density", "kind", "gid", "free_surface", "owner_rank"):
+                for name in ("pressure", "velocity", "density", "volume", "kind", "gid", "free_surface", "owner_rank"):
                     np.testing.assert_array_equal(np.asarray(point_data[name]).reshape(h[name].shape), h[name][:])
 
 

@@ -80,6 +80,7 @@ private:
   PetscErrorCode lock_output(bool *locked);
   PetscErrorCode restore_particles();
   PetscErrorCode restore_run_state();
+  PetscErrorCode pack_fill();
   PetscErrorCode open_timeseries();
   /// The run's state for a checkpoint: the given step context and line counters (this rank's),
   /// the probes' memory and the application counters. Collective.
@@ -119,6 +120,8 @@ private:
   wave::SolitaryWave m_wave;
   Real m_time_origin = 0;          ///< t at which the theoretical crest passes wave.time_origin_x
   std::string m_calibration_note;  ///< JSON object describing the calibration, if one ran
+  time::PackingReport m_packing;   ///< what numerics.packing did (a fresh run only)
+  bool m_packed = false;
   std::vector<std::string> m_extra_overrides;
   std::string m_out_suffix;
   // restart and checkpoints

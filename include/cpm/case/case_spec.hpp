@@ -125,6 +125,14 @@ struct ShiftingSpec {
   bool surface_tangential = true;
 };
 
+/// Packing of the fill before t = 0 (geometry/fill_packing.hpp): the lattice cut by a sloping wall
+/// is not a rest state of shifting and the density term, so still water next to a slope moves.
+struct PackingSpec {
+  int iterations = 0;       ///< shifting-only iterations at most; 0: the fill as generated
+  double tolerance = 1e-5;  ///< stop once every shift below the surface region is below this x l0
+  bool volumes = true;      ///< then fit each fluid particle's volume so that n = n0 exactly
+};
+
 struct CollisionSpec {
   bool enabled = true;
   double distance_ratio = 0.8; ///< pairs closer than this x l0 collide
@@ -150,6 +158,7 @@ struct NumericsSpec {
   /// (those rows get p = 0) in one step; more stops the run: the operators no longer hold there.
   double stencil_fallback_limit = 0.01;
   ShiftingSpec shifting;
+  PackingSpec packing;
   CollisionSpec collision;
   enum class Penetration { stop, reflect } on_penetration = Penetration::stop;
   /// A fluid particle outside geometry.domain: removed and counted (flumes spill off their end),
@@ -200,7 +209,7 @@ struct OutputSpec {
   double timeseries_interval = 0.0; ///< 0: every step
   int monitor_every = 10;           ///< progress line every N steps (0: never)
   /// Snapshot datasets besides position (always written); see io/snapshot_writer.hpp.
-  std::vector<std::string> fields = {"velocity", "pressure", "density", "kind", "gid", "free_surface", "owner_rank"};
+  std::vector<std::string> fields = {"velocity", "pressure", "density", "volume", "kind", "gid", "free_surface", "owner_rank"};
   int compression = 0;                  ///< gzip level of snapshot datasets, 0 (none) .. 9
   double checkpoint_interval = 0.0;     ///< simulated seconds between checkpoints (0: none periodic)
   double checkpoint_wall_interval = 900.0; ///< wall-clock seconds between checkpoints (0: none periodic)
@@ -208,7 +217,7 @@ struct OutputSpec {
 /// Snapshot fields a case may ask for.
 inline const std::vector<std::string> &snapshot_field_names()
 {
-  static const std::vector<std::string> names = {"velocity", "pressure", "density", "kind", "gid", "free_surface", "owner_rank"};
+  static const std::vector<std::string> names = {"velocity", "pressure", "density", "volume", "kind", "gid", "free_surface", "owner_rank"};
   return names;
 }
 

@@ -8,7 +8,7 @@ namespace cpm::events {
 extern PetscClassId classid;
 extern PetscLogStage stage_setup, stage_timeloop, stage_output;
 extern PetscLogEvent migrate, halo_build, halo_update, neigh_build, free_surface, wls_build, predictor,
-    ppe_assemble, ppe_solve, corrector, regularise, probes, write, checkpoint;
+    ppe_assemble, ppe_solve, corrector, regularise, probes, write, checkpoint, packing;
 
 /// \brief Register the class, stages and events once. Logically collective on PETSC_COMM_WORLD.
 PetscErrorCode register_all();

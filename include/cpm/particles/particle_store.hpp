@@ -2,7 +2,9 @@
 /// \brief Structure-of-arrays particle storage: owned particles in [0, n_owned), ghosts after them.
 ///
 /// Persistent fields (migrated, checkpointed): position, velocity, pressure, wall normal, kind,
-/// gid, link (a dummy's wall particle gid) and body (0: fixed, >0: moving solid body).
+/// gid, link (a dummy's wall particle gid), body (0: fixed, >0: moving solid body) and vol (the
+/// particle's volume in units of l0^2 in the number density: 1, except for fluid whose volume
+/// the packing fitted, geometry/fill_packing.hpp).
 /// Per-step fields (free-surface and wet flags, PPE row) are recomputed every step and reach
 /// ghosts through the halo. Not collective.
 #pragma once
@@ -19,6 +21,7 @@ struct ParticleRecord {
   GlobalId gid, link;
   std::int32_t body;
   std::int8_t kind;
+  Real vol = 1.0; ///< last, so that brace initialisers without it mean a volume of l0^2
 };
 
 class ParticleStore {
@@ -28,6 +31,7 @@ public:
   std::vector<GlobalId> gid, link;
   std::vector<std::int32_t> body;
   std::vector<std::int8_t> kind;
+  std::vector<Real> vol;
   // per step (not migrated)
   std::vector<std::uint8_t> free_surface; ///< 1: p = 0 Dirichlet particle (fluid) or dry (wall)
   std::vector<PetscInt> row;              ///< global PPE row, -1 if p is not an unknown

@@ -43,6 +43,20 @@ struct StepContext {
   PetscInt velocity_jumps = 0;  ///< fluid particle-stages over the velocity-jump monitor's limit since the start (global)
 };
 
+/// What the packing of the fill did (numerics.packing; src/time/packing.cpp).
+struct PackingReport {
+  PetscInt iterations = 0;                   ///< shifting iterations done
+  bool converged = false;                    ///< the largest shift below the surface region fell below the tolerance
+  Real last_shift = 0, last_shift_rms = 0;   ///< largest and rms shift of the fluid in the last iteration, in l0
+  Real last_shift_interior = 0;              ///< largest shift of the fluid below the surface region, in l0
+  Real error_before[2] = {0, 0};             ///< |n/n0 - 1| over fluid with a full kernel sum: rms, largest (the fill as generated)
+  Real error_packed[2] = {0, 0};             ///< the same after the shifting
+  Real error_final[2] = {0, 0};              ///< and after the volume fit (= packed without it)
+  Real vol_min = 1, vol_max = 1;             ///< fitted volumes, in l0^2
+  PetscInt fitted = 0, cg_iterations = 0;    ///< particles whose volume was fitted, CG iterations
+  Real wall_time = 0;                        ///< s
+};
+
 struct NumericsParams {
   casefile::NumericsSpec spec;
   Real l0, rho, nu, gx, gy;
@@ -58,6 +72,11 @@ public:
   /// \brief Rebuild halo, neighbours, flags and stencils at the current positions (no time
   /// advance), so probes and output see consistent pressure flags. Collective.
   PetscErrorCode refresh_geometry();
+  /// \brief Pack the fill before t = 0 (numerics.packing): shifting alone, walls fixed, until the
+  /// largest shift is below the tolerance; then fit the fluid volumes so that the number density
+  /// is n0 at every particle whose kernel sum is not cut by the surface. Leaves the geometry
+  /// refreshed. Collective. (src/time/packing.cpp)
+  PetscErrorCode pack(PackingReport *report);
   /// \brief The next dt from ctx.v_max and the case's time control. Collective (same result everywhere).
   PetscErrorCode choose_dt(StepContext &ctx) const;
   /// \brief After a failed step: put the particles back at the start-of-step positions, so the
@@ -118,6 +137,8 @@ private:
   void corrector(Real dt);
   void collide();
   PetscErrorCode shift(Real dt);
+  PetscErrorCode shift_displacements(Real dt);
+  void respect_wall_cells(std::size_t i, Real *sx, Real *sy) const;
   PetscErrorCode balance(StepContext &ctx);
   PetscErrorCode check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad);
   PetscErrorCode check_motion(StepContext &ctx);
@@ -127,6 +148,9 @@ private:
   void count_crossings();
   void update_density();
   Real number_density(std::size_t i, bool *truncated) const;
+  PetscErrorCode detect_surface(PetscInt *dry_contacts);
+  PetscErrorCode density_error(Real err[2]);
+  PetscErrorCode fit_volumes(PackingReport *report);
   std::string describe_particle(std::size_t i) const;
 
   struct LineCounter {
@@ -136,6 +160,8 @@ private:
   std::vector<LineCounter> m_lines;
   std::optional<wave::GoringPaddle> m_paddle;
   Real m_paddle_rest = 0;
+  Real m_paddle_offset = 0; ///< where the paddle's walls are now, from their rest position
+  std::vector<std::uint8_t> m_shift_region; ///< owned: in the surface region at the last shift (surface particle or a surface neighbour)
 
   MPI_Comm m_comm = MPI_COMM_NULL;
   casefile::CaseSpec m_spec;
