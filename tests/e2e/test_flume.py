@@ -92,10 +92,11 @@ def test_flume_conserves_particles_and_walls_hold(t2_coarse):
 
 @pytest.fixture(scope="module")
 def still_seawall(tmp_path_factory, exe):
-    """No wave: still water seaward of the S1 seawall at l0 = 0.02 until 6.5 s, when T2's wave
-    would reach the beach in front of the seawall (snapshots at 0, 2, 4, 6 and 6.5 s)."""
+    """No wave: still water seaward of the S1 seawall at l0 = 0.02 for 7.5 s, 50 sqrt(h/g)
+    (validation.md section 2; T2's wave would reach the beach in front of the seawall at 6.5 s),
+    snapshots every 2.5 s."""
     out = tmp_path_factory.mktemp("still_seawall")
-    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 6.5, "output.snapshot_interval": 2.0})
+    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 7.5, "output.snapshot_interval": 2.5})
     return load_run(str(out))
 
 
@@ -116,28 +117,19 @@ def test_still_water_on_the_seawall_stays_put(still_seawall):
     assert np.all(s["volume.volume"] == s["volume.volume"][0])
 
 
-def fluid_speeds(run, t=None):
-    """Fluid speeds of the snapshot at time t (the last if None)."""
-    snaps = [run.snapshot(i) for i in range(len(run.snapshot_files()))] if t is not None else [run.snapshot(-1)]
-    snap = next(sn for sn in snaps if t is None or abs(sn.time - t) < 1e-9)
+def fluid_speeds(snap):
     return np.hypot(snap.velocity[snap.fluid, 0], snap.velocity[snap.fluid, 1])
 
 
 def test_still_water_on_the_seawall_meets_the_speed_criterion(still_seawall):
-    """validation.md section 2: max |v| < 1e-3 sqrt(g h) = 1.5 mm/s, here at 2 s on the packed
-    fill (t2.yaml packs it; measured 0.3 mm/s at most, docs/seawall.md section 7)."""
-    assert np.max(fluid_speeds(still_seawall, 2.0)) < 1e-3 * math.sqrt(G * 0.22)
-
-
-def test_the_wave_meets_quiet_water(still_seawall):
-    """From 3 s on, a disturbance grows in the 1-3-particle-deep water over the seawall's toe and
-    saturates (docs/seawall.md section 7): at 6.5 s, when T2's wave arrives, 1.0 mm/s rms and
-    22 mm/s at most on the packed fill (from the fill as generated: 19 mm/s rms, 0.29 m/s at
-    most, 400 particles above 1 cm/s)."""
-    speed = fluid_speeds(still_seawall)
-    assert np.sqrt(np.mean(speed ** 2)) < 3e-3
-    assert np.max(speed) < 0.06
-    assert np.sum(speed > 0.01) < 40
+    """validation.md section 2: max |v| < 1e-3 sqrt(g h) = 1.5 mm/s over 50 sqrt(h/g), on the
+    packed fill with t2.yaml's hyperviscosity (1 rank: 0.3 mm/s at most at 2 s, 1.1 at 7.5 s,
+    1.1 at 15 s; docs/seawall.md section 7)."""
+    files = still_seawall.snapshot_files()
+    assert len(files) == 4  # 0, 2.5, 5, 7.5 s
+    for k in range(1, len(files)):
+        snap = still_seawall.snapshot(k)
+        assert np.max(fluid_speeds(snap)) < 1e-3 * math.sqrt(G * 0.22), snap.time
 
 
 def test_the_packing_makes_the_fill_a_rest_state(still_seawall):
@@ -160,13 +152,14 @@ def test_the_packing_makes_the_fill_a_rest_state(still_seawall):
 
 
 def test_still_water_without_the_packing_moves(tmp_path, exe):
-    """The criterion above can fail: the same still water from the fill as generated moves at
-    22 mm/s next to the slopes within 2 s (the density term answering the fill)."""
+    """The criterion above can fail: the same still water from the fill as generated, with the
+    same hyperviscosity, moves at 20 mm/s next to the slopes within 2 s (the density term
+    answering the fill; 22 mm/s without the hyperviscosity)."""
     run_case("t2", tmp_path, ranks=1, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.0,
                                              "output.snapshot_interval": 0, "numerics.packing.iterations": 0})
     run = load_run(str(tmp_path))
     assert "packing" not in run.summary
-    assert np.max(fluid_speeds(run)) > 5e-3
+    assert np.max(fluid_speeds(run.snapshot(-1))) > 5e-3
 
 
 def test_packing_is_independent_of_the_rank_count(tmp_path, exe):
@@ -183,6 +176,24 @@ def test_packing_is_independent_of_the_rank_count(tmp_path, exe):
             assert b[key] == pytest.approx(blocks[0][key], rel=1e-9), key
         for key in ("density_error_rms", "density_error_max"):
             assert b[key][1] == pytest.approx(blocks[0][key][1], rel=1e-6), key
+
+
+def test_solitary_wave_keeps_its_height_and_celerity(tmp_path, exe):
+    """validation.md section 4 on cases/solitary_flat.yaml (h = 0.1 m, H/h = 0.2, placed directly) at
+    l0 = 0.005, 4 particles across H: from the gauge at 5 h to the one at 15 h the crest travels at
+    sqrt(g (h + H)) within 2% and keeps its height within 3% (measured, 2 ranks: c = 1.081 against
+    1.085 m/s, 0.901 -> 0.916 H; the direct start sheds about 7% of H in its first 5 h,
+    docs/seawall.md section 5)."""
+    run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.005, "time.end": 1.45, "output.snapshot_interval": 0})
+    s = load_run(str(tmp_path)).series
+    H, h = 0.02, 0.1
+    t = s["t"]
+    i1, i3 = int(np.argmax(s["g1.eta"])), int(np.argmax(s["g3.eta"]))
+    assert 0 < i1 < i3 < len(t) - 1, "the crest must pass both gauges within the run"
+    c = (2.4 - 1.4) / (t[i3] - t[i1])
+    assert c == pytest.approx(math.sqrt(G * (h + H)), rel=0.02)
+    assert s["g3.eta"][i3] == pytest.approx(s["g1.eta"][i1], rel=0.03)
+    assert s["g1.eta"][i1] > 0.85 * H
 
 
 def test_overtopping_and_removal_are_counted_exactly(tmp_path, exe):

@@ -10,7 +10,9 @@ import numpy as np
 from conftest import run_case
 from cpmflume import load_run
 
-SETS = {"resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 0.6, "output.snapshot_interval": 0}
+# the fill as generated: these tests are about the PPE's preconditioners, and the packing (8 s a
+# run on 2 ranks) would only lengthen the suite
+SETS = {"resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 0.6, "output.snapshot_interval": 0, "numerics.packing.iterations": 0}
 
 
 def test_reused_preconditioner_gives_the_same_flow(tmp_path):
@@ -39,8 +41,8 @@ def test_other_preconditioners_run_through_changes_of_size(tmp_path):
     # old sizes across that ("Cannot change local size of Amat after use") until the KSP was rebuilt
     run_case("t2", tmp_path / "gamg", ranks=2, sets=SETS, extra=["-ppe_pc_type", "gamg"])
     s = json.loads((tmp_path / "gamg" / "summary.json").read_text())
-    # (at least one change of size is what the test needs: the packed fill of t2.yaml changes the
-    # surface rows less often than the fill as generated did, 2 changes in these 0.6 s against 3+)
+    # at least one change of size is what the test needs (the packed fill of t2.yaml changes the
+    # surface rows less often: 2 changes in these 0.6 s against 3+ from the fill as generated)
     assert s["status"] == "completed" and s["ppe"]["resized_steps"] >= 1, s["ppe"]
     assert s["provenance"]["ppe_pc_type"] == "gamg"
 
