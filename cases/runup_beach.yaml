@@ -29,7 +29,6 @@ time:
 numerics:
   packing:
     iterations: 4000    # the fill packed next to the beach and the wall before t = 0 (docs/seawall.md section 7)
-  hyperviscosity: 3.0e-3  # with the packing: still water still for 15 s, runs reproducible across rank counts (same)
 probes:
   - {name: g_toe, type: gauge, x: 13.25}
   - {name: runup, type: runup}

@@ -34,7 +34,6 @@ time:
 numerics:
   packing:
     iterations: 4000    # the fill packed next to the beach and the seawall before t = 0 (docs/seawall.md section 7)
-  hyperviscosity: 3.0e-3  # with the packing: still water still for 15 s, runs reproducible across rank counts (same)
 probes:
   - {name: g1, type: gauge, x: 5.9}
   - {name: g3, type: gauge, x: 7.6}
