@@ -16,6 +16,26 @@ using particles::ParticleStore;
 
 namespace {
 inline bool is_fluid(const ParticleStore &ps, std::size_t i) { return (Kind)ps.kind[i] == Kind::fluid; }
+
+/// Signed distance of (x, y) from the wall line s0 (its moving body offset by xe along x), towards
+/// the fluid; false where the foot of the perpendicular is off the segment (the ends belong to
+/// the neighbouring segments).
+inline bool wall_line_distance(const geometry::Segment &s0, Real xe, Real x, Real y, Real *d)
+{
+  const Real shift = s0.body == 1 ? xe : 0.0;
+  const Real ax = s0.ax + shift, bx = s0.bx + shift, dx = bx - ax, dy = s0.by - s0.ay, L2 = dx * dx + dy * dy;
+  const Real t = ((x - ax) * dx + (y - s0.ay) * dy) / L2;
+  if (t <= 0 || t >= 1) return false;
+  *d = (x - ax) * s0.nx + (y - s0.ay) * s0.ny;
+  return true;
+}
+
+inline bool has_solid_neighbour(const ParticleStore &ps, const neighbors::NeighborList &nl, std::size_t i)
+{
+  for (std::size_t k = nl.begin(i); k < nl.end(i); ++k)
+    if (!is_fluid(ps, nl[k])) return true;
+  return false;
+}
 } // namespace
 
 PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, decomp::SlabPartition slabs)
@@ -106,16 +126,10 @@ void Integrator::keep_off_walls(StepContext &ctx)
   const Real xe = m_paddle ? m_paddle->position(t_end) - m_paddle_rest : 0.0, u_paddle = m_paddle ? m_paddle->velocity(t_end) : 0.0;
   PetscInt pushes = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if (!is_fluid(ps, i)) continue;
-    bool near_wall = false;
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !near_wall; ++k) near_wall = !is_fluid(ps, m_nl[k]);
-    if (!near_wall) continue;
+    if (!is_fluid(ps, i) || !has_solid_neighbour(ps, m_nl, i)) continue;
     for (const auto &s0 : m_segments) {
-      const Real shift = s0.body == 1 ? xe : 0.0;
-      const Real ax = s0.ax + shift, bx = s0.bx + shift, dx = bx - ax, dy = s0.by - s0.ay, L2 = dx * dx + dy * dy;
-      const Real t = ((ps.x[i] - ax) * dx + (ps.y[i] - s0.ay) * dy) / L2;
-      if (t <= 0 || t >= 1) continue; // the ends belong to the neighbouring segments
-      const Real d = (ps.x[i] - ax) * s0.nx + (ps.y[i] - s0.ay) * s0.ny;
+      Real d;
+      if (!wall_line_distance(s0, xe, ps.x[i], ps.y[i], &d)) continue;
       if (d < 0 || d >= dmin) continue; // behind the line: check_motion's business
       ps.x[i] += (dmin - d) * s0.nx, ps.y[i] += (dmin - d) * s0.ny;
       const Real uw = s0.body == 1 ? u_paddle : 0.0;
@@ -559,16 +573,12 @@ void Integrator::respect_wall_cells(std::size_t i, Real *sx, Real *sy) const
   // stopping at l0/2 itself left packed particles where the least motion towards the wall (still
   // water's round-off) made a push at every step.
   const ParticleStore &ps = particles;
-  bool near_wall = false;
-  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !near_wall; ++k) near_wall = !is_fluid(ps, m_nl[k]);
-  if (!near_wall) return;
-  const Real dmin = 0.55 * m_prm.l0, xe = m_paddle_offset;
+  if (!has_solid_neighbour(ps, m_nl, i)) return;
+  const Real dmin = 0.55 * m_prm.l0;
   for (const auto &s0 : m_segments) {
-    const Real shift = s0.body == 1 ? xe : 0.0;
-    const Real ax = s0.ax + shift, bx = s0.bx + shift, dx = bx - ax, dy = s0.by - s0.ay;
-    const Real t = ((ps.x[i] - ax) * dx + (ps.y[i] - s0.ay) * dy) / (dx * dx + dy * dy);
-    if (t <= 0 || t >= 1) continue;
-    const Real d = (ps.x[i] - ax) * s0.nx + (ps.y[i] - s0.ay) * s0.ny, sn = *sx * s0.nx + *sy * s0.ny;
+    Real d;
+    if (!wall_line_distance(s0, m_paddle_offset, ps.x[i], ps.y[i], &d)) continue;
+    const Real sn = *sx * s0.nx + *sy * s0.ny;
     if (d < 0 || sn >= 0 || d + sn >= dmin) continue;
     const Real keep = std::min(Real(0), dmin - d);
     *sx += (keep - sn) * s0.nx, *sy += (keep - sn) * s0.ny;
