@@ -29,6 +29,7 @@ time:
 numerics:
   packing:
     iterations: 4000    # the fill packed next to the beach and the wall before t = 0 (docs/seawall.md section 7)
+  hyperviscosity: 1.0e-3  # holds the shallow water next to the wall still until the wave comes (same section)
 probes:
   - {name: g_toe, type: gauge, x: 13.25}
   - {name: runup, type: runup}

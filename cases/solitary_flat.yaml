@@ -22,6 +22,8 @@ time:
   mode: adaptive
   dt: 1.0e-3
   cfl: 0.2
+numerics:
+  hyperviscosity: 1.0e-3  # as in the seawall cases, whose wave propagation this case validates (docs/seawall.md section 5)
 probes:
   - {name: g0, type: gauge, x: 0.9}
   - {name: g1, type: gauge, x: 1.4}

@@ -35,6 +35,7 @@ time:
 numerics:
   packing:
     iterations: 4000    # the fill packed next to the beach and the seawall before t = 0 (docs/seawall.md section 7)
+  hyperviscosity: 1.0e-3  # holds the shallow water over the toe still until the wave comes (same section)
 probes:
   - {name: g1, type: gauge, x: 5.9}
   - {name: g3, type: gauge, x: 7.6}

@@ -348,9 +348,18 @@ PetscErrorCode Simulation::restore_run_state()
   // a continuation counts with the first segment's ratio unless told otherwise
   if (!m_jump_ratio_set && S.reals.count("jump_ratio")) m_jump_ratio = S.reals["jump_ratio"], m_integ.set_jump_ratio(m_jump_ratio);
   m_integ.set_body_time(m_ctx.t);
-  m_next_sample = S.reals["next_sample"], m_next_snapshot = S.reals["next_snapshot"];
-  if (S.reals.count("next_checkpoint") && m_spec.output.checkpoint_interval > 0) {
-    m_next_checkpoint = S.reals["next_checkpoint"];
+  // A schedule continues where it stopped; one whose interval the restart changed (-set) starts
+  // afresh on the new interval's grid, so -set output.snapshot_interval=... takes effect at once.
+  // Checkpoints from before the intervals were stored keep the old schedules.
+  const auto resume = [&](const char *next_key, const char *interval_key, Real interval) {
+    const Real saved = S.reals.count(next_key) ? S.reals[next_key] : interval;
+    if (!S.reals.count(interval_key) || S.reals[interval_key] == interval || interval <= 0) return saved;
+    return (std::floor(m_ctx.t / interval + 1e-9) + 1.0) * interval;
+  };
+  m_next_sample = resume("next_sample", "timeseries_interval", m_spec.output.timeseries_interval);
+  m_next_snapshot = resume("next_snapshot", "snapshot_interval", m_spec.output.snapshot_interval);
+  if (m_spec.output.checkpoint_interval > 0) {
+    m_next_checkpoint = resume("next_checkpoint", "checkpoint_interval", m_spec.output.checkpoint_interval);
     while (m_next_checkpoint <= m_ctx.t) m_next_checkpoint += m_spec.output.checkpoint_interval;
   }
   m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
@@ -450,6 +459,8 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["cfl_breaches"] = ctx.cfl_breaches, S.ints["wall_pushes"] = pushes_total, S.ints["velocity_jumps"] = ctx.velocity_jumps;
   S.reals["t"] = ctx.t, S.reals["dt"] = ctx.dt, S.reals["v_max"] = ctx.v_max, S.reals["jump_ratio"] = m_jump_ratio;
   S.reals["next_sample"] = m_next_sample, S.reals["next_snapshot"] = m_next_snapshot, S.reals["next_checkpoint"] = m_next_checkpoint;
+  S.reals["timeseries_interval"] = m_spec.output.timeseries_interval, S.reals["snapshot_interval"] = m_spec.output.snapshot_interval;
+  S.reals["checkpoint_interval"] = m_spec.output.checkpoint_interval;
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
   S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;

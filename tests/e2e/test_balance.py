@@ -24,9 +24,10 @@ def summary(out):
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("balance")
-    # threshold 1e9: measured at every check, never re-cut
-    for name, ranks, th in (("fixed", 2, 1e9), ("balanced", 2, 1.03), ("balanced3", 3, 1.03)):
-        run_case("dam_break", base / name, ranks=ranks, sets=BASE | {"balance.threshold": th})
+    # threshold 1e9: measured at every check, never re-cut; the 3-rank run, oversubscribed on
+    # 2 cores (the slowest run of the suite at full length), to half the time: 6 checks
+    for name, ranks, th, end in (("fixed", 2, 1e9, T_END), ("balanced", 2, 1.03, T_END), ("balanced3", 3, 1.03, T_END / 2)):
+        run_case("dam_break", base / name, ranks=ranks, sets=BASE | {"balance.threshold": th, "time.end": end})
     return base
 
 
@@ -51,8 +52,11 @@ def test_the_physics_does_not_depend_on_the_cut(runs):
     fixed = load_run(str(runs / "fixed")).series
     for name in ("balanced", "balanced3"):
         other = load_run(str(runs / name)).series
+        # the shorter run's last row is its end state, off the sampling grid: leave it out
+        n = min(len(fixed["t"]), len(other["t"]))
+        n -= len(fixed["t"]) != len(other["t"])
+        assert np.allclose(fixed["t"][:n], other["t"][:n], rtol=1e-9, atol=0), name
         for col, tol in (("front.x", 1e-5), ("column.h", 1e-5)):
-            n = min(len(fixed[col]), len(other[col]))
             scale = np.abs(fixed[col]).max()
             assert np.abs(fixed[col][:n] - other[col][:n]).max() < tol * scale, (name, col)
     for name in ("fixed", "balanced", "balanced3"):

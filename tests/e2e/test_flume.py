@@ -92,9 +92,10 @@ def test_flume_conserves_particles_and_walls_hold(t2_coarse):
 
 @pytest.fixture(scope="module")
 def still_seawall(tmp_path_factory, exe):
-    """No wave: still water seaward of the S1 seawall at l0 = 0.02 for 2.5 s (snapshots every 1.25 s)."""
+    """No wave: still water seaward of the S1 seawall at l0 = 0.02 for 7.5 s, 50 sqrt(h/g)
+    (validation.md section 2; T2's wave reaches the toe at about 7 s), snapshots every 2.5 s."""
     out = tmp_path_factory.mktemp("still_seawall")
-    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.5, "output.snapshot_interval": 1.25})
+    run_case("t2", out, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 7.5, "output.snapshot_interval": 2.5})
     return load_run(str(out))
 
 
@@ -120,29 +121,29 @@ def fluid_speeds(snap):
 
 
 def test_still_water_on_the_seawall_meets_the_speed_criterion(still_seawall):
-    """validation.md section 2: max |v| < 1e-3 sqrt(g h) = 1.5 mm/s, on the packed fill of
-    t2.yaml (1 rank: 0.3 mm/s at most at 2.5 s). Only to about 3 s with the case's defaults: then
-    a disturbance grows over the toe (6 mm/s at 4 s); the next test holds the whole 50 sqrt(h/g)
-    with the hyperviscosity (docs/seawall.md section 7)."""
+    """validation.md section 2: max |v| < 1e-3 sqrt(g h) = 1.5 mm/s over 50 sqrt(h/g), on the
+    packed fill with t2.yaml's hyperviscosity 1e-3 (measured, 2 ranks: 0.3 / 1.3 / 1.4 mm/s at
+    2.5 / 5 / 7.5 s, the last at the surface by the paddle; docs/seawall.md section 7)."""
     files = still_seawall.snapshot_files()
-    assert len(files) == 3  # 0, 1.25, 2.5 s
+    assert len(files) == 4  # 0, 2.5, 5, 7.5 s
     for k in range(1, len(files)):
         snap = still_seawall.snapshot(k)
         assert np.max(fluid_speeds(snap)) < 1e-3 * math.sqrt(G * 0.22), snap.time
 
 
-def test_still_water_with_the_hyperviscosity_stays_still_for_50_sqrt_h_over_g(tmp_path, exe):
-    """The packed fill with numerics.hyperviscosity 3e-3 meets validation.md's 1.5 mm/s over
-    50 sqrt(h/g) = 7.5 s (measured, 1 and 2 ranks: 1.1 mm/s at 7.5 s, 1.1 at 15 s). Not the
-    flume cases' default: at l0 = 0.01 it lowers T2's 50 ms seaward loads by 18%."""
-    run_case("t2", tmp_path, ranks=2, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 7.5,
-                                             "output.snapshot_interval": 2.5, "numerics.hyperviscosity": 3e-3})
-    run = load_run(str(tmp_path))
-    files = run.snapshot_files()
-    assert len(files) == 4  # 0, 2.5, 5, 7.5 s
-    for k in range(1, len(files)):
-        snap = run.snapshot(k)
-        assert np.max(fluid_speeds(snap)) < 1e-3 * math.sqrt(G * 0.22), snap.time
+def test_still_water_without_the_hyperviscosity_grows_over_the_toe(tmp_path, exe):
+    """What the hyperviscosity answers: without it the packed still water is at rest for 3 s,
+    then particles 1-2 spacings above the beach just seaward of the toe (x = 10.38-10.53 m) sink
+    and rise, alternately, at a speed that grows by about 0.6% a step (1 rank: 0.7 mm/s at 3 s, 6 mm/s at
+    4 s; 0.16 m/s at 7.5 s at l0 = 0.01). If this stops failing the criterion, the flume cases'
+    hyperviscosity may be needless (docs/seawall.md section 7)."""
+    run_case("t2", tmp_path, ranks=1, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 4.0,
+                                             "output.snapshot_interval": 0, "numerics.hyperviscosity": 0})
+    snap = load_run(str(tmp_path)).snapshot(-1)
+    speed = fluid_speeds(snap)
+    at = snap.position[snap.fluid][np.argmax(speed)]
+    assert speed.max() > 3e-3, speed.max()
+    assert 10.3 < at[0] < 10.6 and at[1] > 0.17, at
 
 
 def test_the_packing_makes_the_fill_a_rest_state(still_seawall):
@@ -165,11 +166,11 @@ def test_the_packing_makes_the_fill_a_rest_state(still_seawall):
 
 
 def test_still_water_without_the_packing_moves(tmp_path, exe):
-    """The criteria above can fail: the same still water from the fill as generated moves at
-    22 mm/s next to the slopes within 2 s (the density term answering the fill), and the
-    hyperviscosity does not quiet it (20 mm/s)."""
+    """The criterion above can fail: the same still water from the fill as generated moves at
+    about 20 mm/s next to the slopes within 2 s (the density term answering the fill), and the
+    hyperviscosity does not quiet it (22 mm/s without it, 20 with 3e-3)."""
     run_case("t2", tmp_path, ranks=1, sets={"wave.type": "none", "resolution.l0": 0.02, "time.dt": 2e-3, "time.end": 2.0,
-                                             "output.snapshot_interval": 0, "numerics.packing.iterations": 0, "numerics.hyperviscosity": 3e-3})
+                                             "output.snapshot_interval": 0, "numerics.packing.iterations": 0})
     run = load_run(str(tmp_path))
     assert "packing" not in run.summary
     assert np.max(fluid_speeds(run.snapshot(-1))) > 5e-3
@@ -194,9 +195,9 @@ def test_packing_is_independent_of_the_rank_count(tmp_path, exe):
 def test_solitary_wave_keeps_its_height_and_celerity(tmp_path, exe):
     """validation.md section 4 on cases/solitary_flat.yaml (h = 0.1 m, H/h = 0.2, placed directly) at
     l0 = 0.005, 4 particles across H: from the gauge at 5 h to the one at 15 h the crest travels at
-    sqrt(g (h + H)) within 2% and keeps its height within 3% (measured, 2 ranks: c = 1.087 against
-    1.085 m/s, 0.907 -> 0.921 H; the direct start sheds about 7% of H in its first 5 h,
-    docs/seawall.md section 5)."""
+    sqrt(g (h + H)) within 2% and keeps its height within 3% (measured, 2 ranks, with the case's
+    hyperviscosity 1e-3: c = 1.087 against 1.085 m/s, 0.907 -> 0.918 H; the direct start sheds
+    about 7% of H in its first 5 h, docs/seawall.md section 5)."""
     run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.005, "time.end": 1.45, "output.snapshot_interval": 0})
     s = load_run(str(tmp_path)).series
     H, h = 0.02, 0.1
@@ -259,7 +260,10 @@ def test_force_on_a_hydrostatic_wall(tmp_path, exe):
 def test_paddle_calibration_hits_the_target_crest(tmp_path, exe):
     """Calibration mode: trial runs scale the paddle's input height until the crest at the gauge
     is within 1% of the target, and the production run records the correction."""
-    run_case(str(CASES / "paddle_calibration.yaml"), tmp_path, ranks=2)
+    # 1 rank: the trials are whole runs of a 2,400-particle flume, too small to gain from a second
+    # rank (a trial and the run: 16 s on 1 rank, 26 s on 2, measured side by side on a loaded
+    # machine); the calibration itself is rank-blind
+    run_case(str(CASES / "paddle_calibration.yaml"), tmp_path, ranks=1)
     summ = json.loads((tmp_path / "summary.json").read_text())
     cal = summ["wave"]["calibration"]
     assert cal["converged"] is True

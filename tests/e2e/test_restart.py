@@ -21,7 +21,9 @@ import pytest
 from conftest import ENV, EXE, ROOT, run_case
 
 CASES = ROOT / "tests" / "e2e" / "cases"
-T2 = {"resolution.l0": 0.02, "output.snapshot_interval": 0, "time.end": 3.0}
+# 200 packing iterations rather than t2.yaml's 4000: the fill is still packed and its fitted volumes
+# go through the checkpoint, at a twentieth of the packing's cost
+T2 = {"resolution.l0": 0.02, "output.snapshot_interval": 0, "time.end": 3.0, "numerics.packing.iterations": 200}
 
 
 def restart(checkpoint: Path, out: Path, ranks: int, extra: list | None = None, check: bool = True) -> subprocess.CompletedProcess:
@@ -130,6 +132,27 @@ def test_counters_continue_exactly_through_a_spill(tmp_path):
     assert sa["results"] == sc["results"] and sa["removed_particles"] == sc["removed_particles"] > s_first["removed_particles"]
 
 
+def test_a_restart_takes_a_changed_output_interval_at_once(tmp_path):
+    """-set output.snapshot_interval on a restart starts the new cadence at the restart time, not
+    after the schedule the checkpoint carried (here the next snapshot would have been at t = 1)."""
+    sets = {"resolution.l0": 0.05, "time.end": 0.2, "output.snapshot_interval": 1.0, "output.timeseries_interval": 0.1}
+    run_case("hydrostatic", tmp_path / "first", ranks=1, sets=sets)
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "again", 1,
+            extra=["-set", "time.end=0.3", "-set", "output.snapshot_interval=0.02", "-set", "output.timeseries_interval=0.01"])
+    times = []
+    for snap in sorted((tmp_path / "again" / "snapshots").glob("snap_*.h5")):
+        with h5py.File(snap, "r") as h:
+            times.append(float(h.attrs["time"]))
+    # every 0.02 from 0.22 (to within a step of 4 ms), and the final state
+    assert len(times) >= 5
+    assert times[0] == pytest.approx(0.22, abs=0.0041)
+    assert np.all(np.diff(times[:-1]) == pytest.approx(0.02, abs=0.0041))
+    with open(tmp_path / "again" / "timeseries.csv") as f:
+        t = np.array([float(line.split(",")[0]) for line in f.readlines()[1:]])
+    after = t[t > 0.2 + 1e-9]
+    assert len(after) >= 9 and np.all(np.diff(after) < 0.0141)
+
+
 def test_kill_while_writing_keeps_the_previous_checkpoint(t2_runs, tmp_path):
     # checkpoints every 10 steps; the process is killed inside the second write
     out = tmp_path / "killed"
@@ -148,7 +171,7 @@ def test_sigterm_checkpoints_and_stops(tmp_path):
     out = tmp_path / "term"
     cmd = ["mpirun", "-n", "2", "--oversubscribe", str(EXE), "-case", str(ROOT / "cases" / "t2.yaml"), "-out", str(out),
            "-set", "resolution.l0=0.02", "-set", "output.snapshot_interval=0", "-set", "output.monitor_every=0",
-           "-set", "output.timeseries_interval=0"]
+           "-set", "output.timeseries_interval=0", "-set", "numerics.packing.iterations=200"]
     proc = subprocess.Popen(cmd, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     csv = out / "timeseries.csv"
     deadline = time.time() + 120

@@ -71,8 +71,9 @@ def test_a_violent_impact_on_a_vertical_wall(tmp_path):
 
 
 def test_fixed_dt_above_the_cfl_bound_is_never_silent(tmp_path):
+    # the fill as generated (no packing): the breach is about the step, not the start
     proc = run_case("t2_direct", tmp_path, ranks=2, sets={"resolution.l0": 0.02, "time.mode": "fixed", "time.dt": 5e-3, "time.end": 4.0,
-                                                           "output.snapshot_interval": 1.0}, check=False)
+                                                           "output.snapshot_interval": 1.0, "numerics.packing.iterations": 0}, check=False)
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["cfl_breaches"] > 0 and "CFL bound breached" in proc.stdout
     # either it holds (and the breaches are counted) or it stops with its reason
