@@ -353,7 +353,8 @@ PetscErrorCode Simulation::restore_run_state()
   // Checkpoints from before the intervals were stored keep the old schedules.
   const auto resume = [&](const char *next_key, const char *interval_key, Real interval) {
     const Real saved = S.reals.count(next_key) ? S.reals[next_key] : interval;
-    if (!S.reals.count(interval_key) || S.reals[interval_key] == interval || interval <= 0) return saved;
+    if (!S.reals.count(interval_key) || S.reals[interval_key] == interval) return saved;
+    if (interval <= 0) return m_ctx.t; // every step (time series): due at once
     return (std::floor(m_ctx.t / interval + 1e-9) + 1.0) * interval;
   };
   m_next_sample = resume("next_sample", "timeseries_interval", m_spec.output.timeseries_interval);

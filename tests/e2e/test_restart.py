@@ -151,6 +151,12 @@ def test_a_restart_takes_a_changed_output_interval_at_once(tmp_path):
         t = np.array([float(line.split(",")[0]) for line in f.readlines()[1:]])
     after = t[t > 0.2 + 1e-9]
     assert len(after) >= 9 and np.all(np.diff(after) < 0.0141)
+    # and a change to every step (interval 0) samples every step from the restart on
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "every", 1, extra=["-set", "time.end=0.22", "-set", "output.timeseries_interval=0"])
+    rows = np.loadtxt(tmp_path / "every" / "timeseries.csv", delimiter=",", skiprows=1)
+    header = (tmp_path / "every" / "timeseries.csv").read_text().splitlines()[0].split(",")
+    steps = rows[rows[:, 0] > 0.2 + 1e-9, header.index("step")]
+    assert len(steps) >= 4 and np.all(np.diff(steps) == 1)
 
 
 def test_kill_while_writing_keeps_the_previous_checkpoint(t2_runs, tmp_path):
