@@ -147,8 +147,7 @@ def test_a_restart_takes_a_changed_output_interval_at_once(tmp_path):
     assert len(times) >= 5
     assert times[0] == pytest.approx(0.22, abs=0.0041)
     assert np.all(np.diff(times[:-1]) == pytest.approx(0.02, abs=0.0041))
-    with open(tmp_path / "again" / "timeseries.csv") as f:
-        t = np.array([float(line.split(",")[0]) for line in f.readlines()[1:]])
+    t = np.loadtxt(tmp_path / "again" / "timeseries.csv", delimiter=",", skiprows=1)[:, 0]
     after = t[t > 0.2 + 1e-9]
     assert len(after) >= 9 and np.all(np.diff(after) < 0.0141)
     # and a change to every step (interval 0) samples every step from the restart on
