@@ -224,23 +224,20 @@ bool expand_flume(CaseSpec &s, std::string *why)
   if (s.wave.type == WaveSpec::Type::paddle) g.walls.push_back({"paddle", {{x0, f.wall_height}, {x0, z0 + 0.55 * l0}}, WallSpec::Side::left, 1});
 
   // still water from the start to the shoreline, with a lattice row exactly at the still level;
-  // a direct solitary wave raises the top to h0 + eta
+  // a direct solitary wave raises the top to h0 + eta, rounded to the nearest lattice row: with
+  // only the rows below h0 + eta the fill held 60-66% of the bulge at l0 = 0.02 (88% at 0.005),
+  // and the missing water was drawn from behind the crest as the wave formed
   FluidRegionSpec r;
   r.shape = FluidRegionSpec::Shape::polygon;
   r.from_flume = true;
   r.lattice_origin = {x0, h0 - std::floor((h0 - z0) / l0) * l0};
   const bool direct = s.wave.type == WaveSpec::Type::solitary;
   const wave::SolitaryWave sol(s.wave.height, h0 - z0, std::fabs(s.fluid.gravity[1]));
-  auto surface = [&](double x) { return h0 + (direct ? sol.eta(x, s.wave.crest_x) : 0.0) + 1e-9 * l0; };
-  // shoreline: first x where the bed reaches the surface (sampled at l0 / 4 for the wave)
-  double xs = x_end;
-  const double dx = 0.25 * l0;
-  for (double x = x0; x <= x_end; x += dx)
-    if (profile_height(prof, x) >= surface(x)) {
-      xs = x;
-      break;
-    }
-  if (!direct) xs = std::min(xs, shoreline_x(prof, h0, x0));
+  auto surface = [&](double x) { return h0 + (direct ? sol.eta(x, s.wave.crest_x) + 0.5 * l0 : 0.0) + 1e-9 * l0; };
+  // the shoreline of the still level, for the wave too: the wave stands far seaward of it, and
+  // with zero freeboard its tail's 1e-8 m over the crest once let the water run over the crest
+  // and flood the lee side
+  const double xs = shoreline_x(prof, h0, x0), dx = 0.25 * l0;
   if (!(xs > x0 + 2 * l0)) {
     *why = "water.depth " + f2s(h0) + " leaves no water in the flume";
     return false;

@@ -192,22 +192,33 @@ def test_packing_is_independent_of_the_rank_count(tmp_path, exe):
             assert b[key][1] == pytest.approx(blocks[0][key][1], rel=1e-6), key
 
 
+def crest_time(t: np.ndarray, eta: np.ndarray) -> float:
+    """The passage time of a crest: the centroid of the record above half its peak. The peak
+    sample itself is a poor clock: a gauge reads the top particle of a column, so a crest a few
+    particles high is a plateau of 2% ripples 0.04 s wide, which moves an argmax by 2% of the
+    travel time between two gauges."""
+    w = np.where(eta > 0.5 * eta.max(), eta, 0.0)
+    return float(np.sum(w * t) / np.sum(w))
+
+
 def test_solitary_wave_keeps_its_height_and_celerity(tmp_path, exe):
     """validation.md section 4 on cases/solitary_flat.yaml (h = 0.1 m, H/h = 0.2, placed directly) at
     l0 = 0.005, 4 particles across H: from the gauge at 5 h to the one at 15 h the crest travels at
-    sqrt(g (h + H)) within 2% and keeps its height within 3% (measured, 2 ranks, with the case's
-    hyperviscosity 1e-3: c = 1.087 against 1.085 m/s, 0.907 -> 0.918 H; the direct start sheds
-    about 7% of H in its first 5 h, docs/seawall.md section 5)."""
-    run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.005, "time.end": 1.45, "output.snapshot_interval": 0})
+    sqrt(g (h + H)) within 2%, and at 10 h and 15 h its height is within 3% of H (measured, 1 rank,
+    the case as shipped: 1.058 / 1.012 / 1.026 H at 5 / 10 / 15 h, c = 1.089 against 1.085 m/s;
+    the fill that kept only the lattice rows below the surface held 69% of the bulge, and its
+    wave travelled at 0.907 -> 0.918 H, docs/seawall.md section 5)."""
+    run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.005, "time.end": 1.65, "output.snapshot_interval": 0})
     s = load_run(str(tmp_path)).series
     H, h = 0.02, 0.1
     t = s["t"]
     i1, i3 = int(np.argmax(s["g1.eta"])), int(np.argmax(s["g3.eta"]))
-    assert 0 < i1 < i3 < len(t) - 1, "the crest must pass both gauges within the run"
-    c = (2.4 - 1.4) / (t[i3] - t[i1])
+    # the run ends once g3's record holds its crest above half height (0.21 s each side)
+    assert 0 < i1 < i3 and t[-1] - t[i3] > 0.22, "the crest must pass both gauges within the run"
+    c = (2.4 - 1.4) / (crest_time(t, s["g3.eta"]) - crest_time(t, s["g1.eta"]))
     assert c == pytest.approx(math.sqrt(G * (h + H)), rel=0.02)
-    assert s["g3.eta"][i3] == pytest.approx(s["g1.eta"][i1], rel=0.03)
-    assert s["g1.eta"][i1] > 0.85 * H
+    for g in ("g2", "g3"):
+        assert s[g + ".eta"].max() == pytest.approx(H, rel=0.03), g
 
 
 def test_overtopping_and_removal_are_counted_exactly(tmp_path, exe):

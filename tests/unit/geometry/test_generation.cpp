@@ -165,3 +165,42 @@ time: {end: 1}
   EXPECT_GT(expected, 80u);
   EXPECT_EQ(strip, expected) << "the water over the beach in front of the face";
 }
+
+namespace {
+/// Fluid particles of T3's flume (zero freeboard) started directly with a wave of height H, or
+/// with no wave (H = 0) over the same bed.
+std::vector<geometry::GeneratedParticle> t3_direct_fill(Real l0, Real H)
+{
+  const std::string wave = H > 0 ? "wave: {type: solitary, height: " + std::to_string(H) + ", crest_x: 5.9}\n" : "wave: {type: none}\n";
+  const std::string text = "case: {name: t3d}\n"
+                           "flume: {bed: [[4.01, 0], [7, 0], [15, 0.4]], wall_height: 0.6}\n"
+                           "water: {depth: 0.256}\n"
+                           "seawall: {slope: 0.25333, crest: [10.9, 0.256]}\n" +
+                           wave + "resolution: {l0: " + std::to_string(l0) + "}\ntime: {end: 1}\n";
+  auto r = casefile::load_case_text(text, "t3d.yaml", {});
+  EXPECT_TRUE(r.ok) << (r.errors.empty() ? "" : r.errors[0]);
+  std::vector<geometry::GeneratedParticle> fluid;
+  for (const auto &p : geometry::generate(r.spec))
+    if (p.kind == Kind::fluid) fluid.push_back(p);
+  return fluid;
+}
+} // namespace
+
+TEST(Generation, DirectSolitaryWaveHoldsItsBulgeAndLeavesTheLeeDry)
+{
+  // The placed wave's top is rounded to the nearest lattice row, so the fill holds the bulge
+  // V = 4 sqrt(H h^3 / 3) less only the tails thinner than l0/2 (97.8% at l0 = 0.01, from the
+  // sech^2 profile); the rows below the surface alone held 78%. With zero freeboard the still
+  // water ends at the crest: the wave's tail once let the fill run over it onto the lee side.
+  const Real l0 = 0.01, h = 0.256, H = 0.0589, crest_seaward = 10.9;
+  const auto wave = t3_direct_fill(l0, H), still = t3_direct_fill(l0, 0);
+  const Real V = 4 * std::sqrt(H * h * h * h / 3), held = (Real(wave.size()) - Real(still.size())) * l0 * l0;
+  EXPECT_NEAR(held / V, 0.978, 0.01) << "the placed wave's volume against its bulge";
+  Real top = 0;
+  for (const auto &p : wave) {
+    EXPECT_LE(p.x, crest_seaward + 1e-9) << "water behind the crest at y = " << p.y;
+    if (std::fabs(p.x - 5.9) < 0.5 * l0) top = std::max(top, p.y);
+  }
+  EXPECT_NEAR(top, h + H, 0.5 * l0 + 1e-9) << "the crest column's top particle";
+  for (const auto &p : still) EXPECT_LE(p.x, crest_seaward + 1e-9) << "still water behind the crest";
+}
