@@ -174,12 +174,13 @@ Real Simulation::initial_pressure(const geometry::GeneratedParticle &g) const
   const auto &fl = m_spec.flume;
   if (!fl.enabled || fl.profile.empty() || g.kind == Kind::dummy) return 0.0;
   const Real xs = casefile::shoreline_x(fl.profile, fl.depth, fl.profile.front()[0]);
+  if (g.x >= xs) return 0.0;
   Real level = fl.depth;
   if (m_spec.wave.type == casefile::WaveSpec::Type::solitary) {
+    // hydrostatic below the column's top particle: the fill's row nearest h0 + eta (flume_geometry.cpp)
     const wave::SolitaryWave w(m_spec.wave.height, fl.depth - fl.profile.front()[1], std::fabs(m_spec.fluid.gravity[1]));
-    level += w.eta(g.x, m_spec.wave.crest_x);
-  } else if (g.x >= xs) {
-    return 0.0;
+    const Real l0 = m_spec.resolution.l0;
+    level += l0 * std::floor(w.eta(g.x, m_spec.wave.crest_x) / l0 + 0.5 + 1e-9);
   }
   return m_spec.fluid.density * std::fabs(m_spec.fluid.gravity[1]) * std::max(level - g.y, Real(0));
 }

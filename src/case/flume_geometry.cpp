@@ -268,6 +268,12 @@ bool expand_flume(CaseSpec &s, std::string *why)
              " m (eta > 1% H there); move the crest or start the flume further seaward";
       return false;
     }
+    // the fill ends at the still shoreline, so a tail still standing there would be cut off
+    if (s.wave.crest_x + half > xs) {
+      *why = "wave.crest_x " + f2s(s.wave.crest_x) + " is closer to the still shoreline (x = " + f2s(xs) + ") than the wave's half-length " +
+             f2s(half) + " m (eta > 1% H there); move the crest seaward";
+      return false;
+    }
   }
   return true;
 }

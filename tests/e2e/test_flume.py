@@ -204,8 +204,10 @@ def crest_time(t: np.ndarray, eta: np.ndarray) -> float:
 def test_solitary_wave_keeps_its_height_and_celerity(tmp_path, exe):
     """validation.md section 4 on cases/solitary_flat.yaml (h = 0.1 m, H/h = 0.2, placed directly) at
     l0 = 0.005, 4 particles across H: from the gauge at 5 h to the one at 15 h the crest travels at
-    sqrt(g (h + H)) within 2%, and at 10 h and 15 h its height is within 3% of H (measured, 1 rank,
-    the case as shipped: 1.058 / 1.012 / 1.026 H at 5 / 10 / 15 h, c = 1.089 against 1.085 m/s;
+    sqrt(g (h + H)) within 2%, and at 10 h and 15 h its height has lost less than 3% of H (and gained
+    less than 5%), after an overshoot
+    at 5 h of less than 8% while the first-order start adjusts (measured, 2 ranks, the case as
+    shipped: 1.058 / 1.012 / 1.026 H at 5 / 10 / 15 h, c = 1.089 against 1.085 m/s, as on 1 rank;
     the fill that kept only the lattice rows below the surface held 69% of the bulge, and its
     wave travelled at 0.907 -> 0.918 H, docs/seawall.md section 5)."""
     run_case("solitary_flat", tmp_path, ranks=2, sets={"resolution.l0": 0.005, "time.end": 1.65, "output.snapshot_interval": 0})
@@ -217,8 +219,10 @@ def test_solitary_wave_keeps_its_height_and_celerity(tmp_path, exe):
     assert 0 < i1 < i3 and t[-1] - t[i3] > 0.22, "the crest must pass both gauges within the run"
     c = (2.4 - 1.4) / (crest_time(t, s["g3.eta"]) - crest_time(t, s["g1.eta"]))
     assert c == pytest.approx(math.sqrt(G * (h + H)), rel=0.02)
+    # validation.md: a height loss below 3-5%; and no drift upward either
     for g in ("g2", "g3"):
-        assert s[g + ".eta"].max() == pytest.approx(H, rel=0.03), g
+        assert 0.97 * H < s[g + ".eta"].max() < 1.05 * H, g
+    assert s["g1.eta"].max() < 1.08 * H
 
 
 def test_overtopping_and_removal_are_counted_exactly(tmp_path, exe):

@@ -146,6 +146,8 @@ TEST(FlumeGeometry, BadFlumesAreRefusedWithTheKey)
   bad("wave: {type: paddle}\n", {}, "wave.height: missing required key");
   bad("wave: {type: paddle, height: 0.2}\n", {}, "H/h must be <= 0.8");
   bad("wave: {type: solitary, height: 0.05}\n", {}, "wave.crest_x");
+  // the still shoreline of this bed is at x = 11.4; the wave's 1% half-length is 1.6 m
+  bad("wave: {type: solitary, height: 0.05, crest_x: 10.0}\n", {}, "closer to the still shoreline");
   bad("", {"flume.bed=[[0, 0], [0, 1]]"}, "x must increase");
   bad("", {"water.depth=0.59"}, "flume.wall_height");
   bad("geometry: {walls: [], fluid: []}\n", {}, "either 'geometry' or 'flume'");

@@ -196,9 +196,12 @@ TEST(Generation, DirectSolitaryWaveHoldsItsBulgeAndLeavesTheLeeDry)
   const auto wave = t3_direct_fill(l0, H), still = t3_direct_fill(l0, 0);
   const Real V = 4 * std::sqrt(H * h * h * h / 3), held = (Real(wave.size()) - Real(still.size())) * l0 * l0;
   EXPECT_NEAR(held / V, 0.978, 0.01) << "the placed wave's volume against its bulge";
+  const Real k = std::sqrt(3 * H / (4 * h * h * h));
   Real top = 0;
   for (const auto &p : wave) {
     EXPECT_LE(p.x, crest_seaward + 1e-9) << "water behind the crest at y = " << p.y;
+    const Real eta = H / std::pow(std::cosh(k * (p.x - 5.9)), 2);
+    EXPECT_LE(p.y, h + eta + 0.5 * l0 + 1e-9) << "more than half a spacing above the wave at x = " << p.x;
     if (std::fabs(p.x - 5.9) < 0.5 * l0) top = std::max(top, p.y);
   }
   EXPECT_NEAR(top, h + H, 0.5 * l0 + 1e-9) << "the crest column's top particle";
