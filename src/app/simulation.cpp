@@ -177,10 +177,10 @@ Real Simulation::initial_pressure(const geometry::GeneratedParticle &g) const
   if (g.x >= xs) return 0.0;
   Real level = fl.depth;
   if (m_spec.wave.type == casefile::WaveSpec::Type::solitary) {
-    // hydrostatic below the column's top particle: the fill's row nearest h0 + eta (flume_geometry.cpp)
+    // hydrostatic below the column's top particle, the row the fill kept
     const wave::SolitaryWave w(m_spec.wave.height, fl.depth - fl.profile.front()[1], std::fabs(m_spec.fluid.gravity[1]));
     const Real l0 = m_spec.resolution.l0;
-    level += l0 * std::floor(w.eta(g.x, m_spec.wave.crest_x) / l0 + 0.5 + 1e-9);
+    level += casefile::direct_fill_rise(w.eta(g.x, m_spec.wave.crest_x), l0);
   }
   return m_spec.fluid.density * std::fabs(m_spec.fluid.gravity[1]) * std::max(level - g.y, Real(0));
 }

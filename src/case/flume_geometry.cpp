@@ -175,6 +175,11 @@ double shoreline_x(const std::vector<Point> &p, double level, double x_from)
   return p.back()[0];
 }
 
+double direct_fill_cut(double eta, double l0) { return eta + 0.5 * l0; }
+
+// the 1e-9 keeps a row exactly at the cut, as the fill's point-in-polygon test does
+double direct_fill_rise(double eta, double l0) { return l0 * std::floor(direct_fill_cut(eta, l0) / l0 + 1e-9); }
+
 bool expand_flume(CaseSpec &s, std::string *why)
 {
   FlumeSpec &f = s.flume;
@@ -224,16 +229,15 @@ bool expand_flume(CaseSpec &s, std::string *why)
   if (s.wave.type == WaveSpec::Type::paddle) g.walls.push_back({"paddle", {{x0, f.wall_height}, {x0, z0 + 0.55 * l0}}, WallSpec::Side::left, 1});
 
   // still water from the start to the shoreline, with a lattice row exactly at the still level;
-  // a direct solitary wave raises the top to h0 + eta, rounded to the nearest lattice row: with
-  // only the rows below h0 + eta the fill held 60-66% of the bulge at l0 = 0.02 (88% at 0.005),
-  // and the missing water was drawn from behind the crest as the wave formed
+  // a direct solitary wave raises the top to the row nearest h0 + eta (direct_fill_cut): the water
+  // missing from a fill cut at h0 + eta was drawn from behind the crest as the wave formed
   FluidRegionSpec r;
   r.shape = FluidRegionSpec::Shape::polygon;
   r.from_flume = true;
   r.lattice_origin = {x0, h0 - std::floor((h0 - z0) / l0) * l0};
   const bool direct = s.wave.type == WaveSpec::Type::solitary;
   const wave::SolitaryWave sol(s.wave.height, h0 - z0, std::fabs(s.fluid.gravity[1]));
-  auto surface = [&](double x) { return h0 + (direct ? sol.eta(x, s.wave.crest_x) + 0.5 * l0 : 0.0) + 1e-9 * l0; };
+  auto surface = [&](double x) { return h0 + (direct ? direct_fill_cut(sol.eta(x, s.wave.crest_x), l0) : 0.0) + 1e-9 * l0; };
   // the shoreline of the still level, for the wave too: the wave stands far seaward of it, and
   // with zero freeboard its tail's 1e-8 m over the crest once let the water run over the crest
   // and flood the lee side

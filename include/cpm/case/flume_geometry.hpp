@@ -24,6 +24,15 @@ bool seawall_profile(const FlumeSpec &f, std::vector<Point> *profile, std::vecto
 /// shoreline when surface is flat); the flume end if it never does.
 double shoreline_x(const std::vector<Point> &profile, double level, double x_from);
 
+/// The direct solitary start's fill keeps the lattice rows (at h0 + k l0) up to h0 + this cut, so
+/// the top of each column is the row nearest h0 + eta: rows only below h0 + eta held 60-66% of the
+/// bulge at l0 = 0.02 (88% at 0.005).
+double direct_fill_cut(double eta, double l0);
+
+/// Height above h0 of a direct start's top lattice row where the wave stands eta above h0; the
+/// initial pressure is hydrostatic below it.
+double direct_fill_rise(double eta, double l0);
+
 /// Fill s.geometry (walls, fluid region, faces, domain) from s.flume and s.wave at resolution
 /// s.resolution.l0. False with a message if the flume leaves no water or the wave does not fit.
 bool expand_flume(CaseSpec &s, std::string *why);

@@ -1,6 +1,7 @@
 /// \file test_generation.cpp
 /// \brief Wall, dummy and fluid generation: spacing, corners without gaps or doubles, dummy links.
 #include <cpm/case/case_loader.hpp>
+#include <cpm/case/flume_geometry.hpp>
 #include <cpm/geometry/particle_generation.hpp>
 #include <gtest/gtest.h>
 #include <cmath>
@@ -205,5 +206,15 @@ TEST(Generation, DirectSolitaryWaveHoldsItsBulgeAndLeavesTheLeeDry)
     if (std::fabs(p.x - 5.9) < 0.5 * l0) top = std::max(top, p.y);
   }
   EXPECT_NEAR(top, h + H, 0.5 * l0 + 1e-9) << "the crest column's top particle";
+  // the initial pressure is hydrostatic below h0 + direct_fill_rise: that must be each column's top
+  std::map<long long, std::pair<Real, Real>> columns; // lattice column -> (x, top y)
+  for (const auto &p : wave) {
+    auto &c = columns.try_emplace(std::llround(p.x / l0), p.x, p.y).first->second;
+    c.second = std::max(c.second, p.y);
+  }
+  for (const auto &[key, c] : columns) {
+    const Real eta = H / std::pow(std::cosh(k * (c.first - 5.9)), 2);
+    EXPECT_NEAR(c.second, h + casefile::direct_fill_rise(eta, l0), 1e-9) << "the top of the column at x = " << c.first;
+  }
   for (const auto &p : still) EXPECT_LE(p.x, crest_seaward + 1e-9) << "still water behind the crest";
 }
