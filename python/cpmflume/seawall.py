@@ -82,7 +82,8 @@ def headline(run: Run, window: float = PEAK_WINDOW) -> Dict[str, float]:
                 out[f"{f}.{q}_min_{tag}"] = -windowed_peak(s["t"], -s[f"{f}.{q}"], window)
     if "g1.eta" in s:
         out["g1.eta_max"] = float(np.max(s["g1.eta"]))
-    out["wall_time_s"] = run.summary.get("wall_time_s", float("nan"))
+    # a restarted run's summary times its last segment in wall_time_s, all of them in the total
+    out["wall_time_s"] = run.summary.get("wall_time_total_s", run.summary.get("wall_time_s", float("nan")))
     out["steps"] = run.summary.get("steps", 0)
     out["particles"] = sum(run.summary.get("particles", {}).get(k, 0) for k in ("fluid", "wall", "dummy"))
     return out

@@ -130,6 +130,13 @@ def test_counters_continue_exactly_through_a_spill(tmp_path):
     sa = json.loads((tmp_path / "full" / "summary.json").read_text())
     sc = json.loads((tmp_path / "cont" / "summary.json").read_text())
     assert sa["results"] == sc["results"] and sa["removed_particles"] == sc["removed_particles"] > s_first["removed_particles"]
+    # the continued run's cost is both segments': a report that quoted the last one alone (as the
+    # seawall report did for session 15-17's three-segment T2) would understate it
+    # (the checkpoint takes the first segment's clock just before its summary does)
+    assert sc["wall_time_total_s"] - sc["wall_time_s"] == pytest.approx(s_first["wall_time_s"], rel=0.05, abs=0.5)
+    from cpmflume import load_run
+    from cpmflume.seawall import headline
+    assert headline(load_run(str(tmp_path / "cont")))["wall_time_s"] == sc["wall_time_total_s"]
 
 
 def test_a_restart_takes_a_changed_output_interval_at_once(tmp_path):
