@@ -16,7 +16,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .run import Run, Snapshot, load_run
+from .run import Run, Snapshot, load_run, wall_time
 from .seawall import PEAK_WINDOW
 
 #: Columns that ``compare`` leaves out unless asked for: the abscissa and solver diagnostics.
@@ -157,7 +157,7 @@ def cmd_summary(args: argparse.Namespace) -> int:
         ("particles f/w/d -> fluid_final", particles),
         ("steps", lambda s: s.get("steps")),
         ("t_end [s]", lambda s: s.get("t_end")),
-        ("wall time [s], all segments", lambda s: s.get("wall_time_total_s", s.get("wall_time_s"))),
+        ("wall time [s], all segments", wall_time),
         ("particle-steps/s/core", lambda s: s.get("particle_steps_per_s_per_core")),
         ("PPE mean iterations", lambda s: get(s, "ppe", "mean_iterations")),
         ("status", lambda s: s.get("status")),

@@ -114,6 +114,12 @@ def read_series(path: str) -> Dict[str, np.ndarray]:
     return {name: data[:, k] for k, name in enumerate(header)}
 
 
+def wall_time(summary: Dict, default: Optional[float] = None) -> Optional[float]:
+    """A run's wall time over all its segments: a restarted run's summary times its last segment
+    alone in wall_time_s, and all of them in wall_time_total_s (absent before restarts existed)."""
+    return summary.get("wall_time_total_s", summary.get("wall_time_s", default))
+
+
 def load_run(path: str) -> Run:
     """Load a run directory written by cpm_petsc."""
     with open(os.path.join(path, "summary.json")) as f:

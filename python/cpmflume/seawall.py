@@ -7,7 +7,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .run import Run
+from .run import Run, wall_time
 
 GAUGES = ("g1", "g3", "g22", "g28", "g37", "g38", "g39", "g40")
 SENSORS = ("p1", "p3", "p6", "p7", "p11", "p12")
@@ -82,8 +82,7 @@ def headline(run: Run, window: float = PEAK_WINDOW) -> Dict[str, float]:
                 out[f"{f}.{q}_min_{tag}"] = -windowed_peak(s["t"], -s[f"{f}.{q}"], window)
     if "g1.eta" in s:
         out["g1.eta_max"] = float(np.max(s["g1.eta"]))
-    # a restarted run's summary times its last segment in wall_time_s, all of them in the total
-    out["wall_time_s"] = run.summary.get("wall_time_total_s", run.summary.get("wall_time_s", float("nan")))
+    out["wall_time_s"] = wall_time(run.summary, float("nan"))
     out["steps"] = run.summary.get("steps", 0)
     out["particles"] = sum(run.summary.get("particles", {}).get(k, 0) for k in ("fluid", "wall", "dummy"))
     return out

@@ -12,7 +12,7 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from .run import Run, load_run
+from .run import Run, load_run, wall_time
 
 G = 9.81
 
@@ -44,7 +44,7 @@ def verdict(path: str) -> Dict[str, object]:
                               "l0": s.get("l0"), "penetrations": s.get("penetrations"), "removed": s.get("removed_particles"),
                               "lost": lost, "cfl_breaches": s.get("cfl_breaches"), "wall_pushes": s.get("wall_pushes"),
                               "velocity_jumps": (s.get("velocity_jumps") or {}).get("count"),
-                              "wall_s": s.get("wall_time_total_s", s.get("wall_time_s"))}
+                              "wall_s": wall_time(s)}
     ke_cols = [c for c in run.series if c.endswith(".ke") and not c.startswith("overtopping")]
     ke_max = max((float(np.max(run.series[c])) for c in ke_cols), default=None)
     bound = energy_bound(run)

@@ -484,6 +484,8 @@ def submit_slurm(script: Path, indices: Sequence[int], max_parallel: Optional[in
 
 def collect(sweep: Sweep) -> List[Dict[str, object]]:
     """One row per run: its swept values, status, and the headline numbers of its summary."""
+    from .run import wall_time
+
     rows = []
     for r in sweep.runs:
         d = sweep.run_dir(r)
@@ -496,7 +498,7 @@ def collect(sweep: Sweep) -> List[Dict[str, object]]:
         res = s.get("results", {})
         wave = s.get("wave", {})
         row.update({"status": s.get("status"), "l0": s.get("l0"), "ranks": s.get("ranks"), "steps": s.get("steps"),
-                    "wall_s": s.get("wall_time_total_s", s.get("wall_time_s")),
+                    "wall_s": wall_time(s),
                     "particles": sum(s.get("particles", {}).get(k, 0) for k in ("fluid", "wall", "dummy")),
                     "H": wave.get("H"), "h": wave.get("h"), "bulge_volume": wave.get("bulge_volume"), "bulge_ke": wave.get("bulge_ke")})
         # the overtopping probe, whatever its name: the one whose outcomes include t_ke_max
@@ -650,7 +652,7 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
     (another sweep's run with the same case and settings but for the one choice studied)."""
     import numpy as np
 
-    from .run import load_run
+    from .run import load_run, wall_time
     from .seawall import PEAK_WINDOW, windowed_peak
 
     window = PEAK_WINDOW if window is None else window
@@ -675,7 +677,7 @@ def accuracy_vs_cost(sweep: Sweep, reference: str, columns: Sequence[str], time_
             continue
         run = load_run(str(sweep.run_dir(r)))
         s = run.summary
-        wall = s.get("wall_time_total_s", s.get("wall_time_s", 0.0))
+        wall = wall_time(s, 0.0)
         particles = sum(s["particles"].get(k, 0) for k in ("fluid", "wall", "dummy"))
         row: Dict[str, object] = {"run": r.name, **r.values, "state": state, "l0": s.get("l0"), "steps": s.get("steps"),
                                   "particles": particles, "particle_steps": particles * int(s.get("steps") or 0),

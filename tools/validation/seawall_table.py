@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python"))
-from cpmflume.run import load_run  # noqa: E402
+from cpmflume.run import load_run, wall_time  # noqa: E402
 
 
 def rows(run):
@@ -37,7 +37,7 @@ def rows(run):
     out["overtopping KE density at the peak [J/m^3]"] = f"{res['overtopping.ke_density']:.0f}"
     n = sum(summ["particles"][k] for k in ("fluid", "wall", "dummy"))
     out["particles / steps"] = f"{n} / {summ['steps']}"
-    out["wall time [s] on 2 ranks, all segments"] = f"{summ.get('wall_time_total_s', summ['wall_time_s']):.0f}"
+    out["wall time [s] on 2 ranks, all segments"] = f"{wall_time(summ):.0f}"
     out["penetrations / removed / wall pushes"] = f"{summ['penetrations']} / {summ['removed_particles']} / {summ.get('wall_pushes', 'n/a')}"
     return out
 
