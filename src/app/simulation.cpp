@@ -370,6 +370,7 @@ PetscErrorCode Simulation::restore_run_state()
   m_integ.ppe_solver().set_rest_left(S.ints.count("ppe_rest_left") ? (PetscInt)S.ints["ppe_rest_left"] : 0);
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
+  m_sparse_surface = S.ints.count("sparse_surface") ? S.ints["sparse_surface"] : 0;
   m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
   m_ctx.imbalance = std::max(1.0, S.reals["imbalance"]), m_ctx.work_imbalance = std::max(1.0, S.reals["work_imbalance"]);
   m_imbalance_sum = S.reals["imbalance_sum"], m_imbalance_max = std::max(1.0, S.reals["imbalance_max"]);
@@ -468,7 +469,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;
   S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks, S.ints["ppe_rest_left"] = m_integ.ppe_solver().rest_left();
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
-  S.ints["dry_contact"] = m_dry_contact, S.ints["rebalances"] = ctx.rebalances;
+  S.ints["dry_contact"] = m_dry_contact, S.ints["sparse_surface"] = m_sparse_surface, S.ints["rebalances"] = ctx.rebalances;
   S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;
   S.reals["imbalance_sum"] = m_imbalance_sum, S.reals["imbalance_max"] = m_imbalance_max;
   S.reals["work_imbalance_sum"] = m_work_imbalance_sum, S.reals["work_imbalance_max"] = m_work_imbalance_max;
@@ -610,7 +611,7 @@ PetscErrorCode Simulation::run()
     m_ppe_pmat_fallbacks += m_ctx.ppe.pmat_fallback;
     m_migrated += m_ctx.n_moved;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
-    m_dry_contact += m_ctx.dry_contact;
+    m_dry_contact += m_ctx.dry_contact, m_sparse_surface += m_ctx.sparse_surface;
     m_imbalance_sum += m_ctx.imbalance, m_imbalance_max = std::max<double>(m_imbalance_max, m_ctx.imbalance);
     m_work_imbalance_sum += m_ctx.work_imbalance, m_work_imbalance_max = std::max<double>(m_work_imbalance_max, m_ctx.work_imbalance);
     // an output that fails (a full disk) stops the run like a numerical fault, on every rank
@@ -827,7 +828,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
        << ", \"stencil_time_imbalance_mean\": " << num(m_ctx.step ? m_work_imbalance_sum / n : 1.0) << ", \"stencil_time_imbalance_max\": " << num(m_work_imbalance_max) << "},\n";
   }
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
-     << ", \"dry_wall_contact\": " << m_dry_contact << "},\n";
+     << ", \"dry_wall_contact\": " << m_dry_contact << ", \"sparse_density\": " << m_sparse_surface << "},\n";
   if (m_packed) {
     const time::PackingReport &r = m_packing;
     js << "  \"packing\": {\"iterations\": " << r.iterations << ", \"converged\": " << (r.converged ? "true" : "false") << ", \"last_shift_l0\": " << num(r.last_shift) << ", \"last_shift_rms_l0\": " << num(r.last_shift_rms) << ", \"last_shift_interior_l0\": " << num(r.last_shift_interior)

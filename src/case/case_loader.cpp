@@ -597,6 +597,7 @@ struct Range {
   static Range cc(double a, double b) { Range r = ge(a); r.has_hi = true; r.hi = b; return r; }
   static Range oc(double a, double b) { Range r = gt(a); r.has_hi = true; r.hi = b; return r; }
   static Range oo(double a, double b) { Range r = gt(a); r.has_hi = true; r.hi_open = true; r.hi = b; return r; }
+  static Range co(double a, double b) { Range r = ge(a); r.has_hi = true; r.hi_open = true; r.hi = b; return r; }
   static Range any() { return Range(); }
   bool contains(double v) const {
     if (has_lo && (lo_open ? !(v > lo) : !(v >= lo))) return false;
@@ -638,7 +639,8 @@ const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
                                             "source", "density_weight", "artificial_viscosity", "hyperviscosity", "dry_wall_surface", "min_neighbors",
                                             "rcond_min", "stencil_fallback_limit", "shifting", "packing", "collision", "on_penetration", "on_escape", "wall_row",
-                                            "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel"};
+                                            "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel",
+                                            "sparse_surface_density"};
 const std::vector<std::string> kShifting = {"enabled", "scaling", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kPacking = {"iterations", "tolerance", "volumes"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
@@ -1400,6 +1402,7 @@ private:
     opt_enum(f, "surface_gradient", &m.surface_gradient, {"second", "first"});
     opt_enum(f, "density_kernel", &m.density_kernel, {"mps", "wendland"});
     opt_integer(f, "wall_min_fluid", &m.wall_min_fluid, 0, 12);
+    opt_number(f, "sparse_surface_density", &m.sparse_surface_density, Range::co(0, 1));
     if (m.packing.iterations > 0 && m.packing.volumes && m.density_kernel != NumericsSpec::DensityKernel::wendland)
       err(f.get("packing"), "numerics.packing.volumes", "fitted volumes need numerics.density_kernel: wendland (the MPS weight is infinite at r = 0, where a "
                                                        "particle's own volume enters); set volumes: false or the Wendland kernel");
@@ -1989,6 +1992,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  surface_gradient: " << ename(m.surface_gradient, {"second", "first"}) << "\n";
     o << "  density_kernel: " << ename(m.density_kernel, {"mps", "wendland"}) << "\n";
     o << "  wall_min_fluid: " << m.wall_min_fluid << "\n";
+    o << "  sparse_surface_density: " << num_text(m.sparse_surface_density) << "\n";
     o << "probes:" << (s.probes.empty() ? " []" : "") << "\n";
     for (const auto &p : s.probes) {
       o << "  - name: " << quoted(p.name) << "\n";

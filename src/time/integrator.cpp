@@ -224,7 +224,24 @@ PetscErrorCode Integrator::decompose(StepContext *ctx)
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode Integrator::detect_surface(PetscInt *dry_contacts)
+std::size_t Integrator::sparse_to_surface()
+{
+  // The arcs see only neighbours within 2R: a cloud of particles 0.8 l0 apart with gaps between
+  // can close every arc of one of them, which then gets a PPE row among too few neighbours to
+  // hold water incompressible (T3 at l0 = 0.005: 106 kPa and 15.8 m/s in the lee film).
+  ParticleStore &ps = particles;
+  const Real beta = m_prm.spec.sparse_surface_density;
+  std::size_t n = 0;
+  if (beta <= 0) return 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i) || ps.free_surface[i]) continue;
+    bool truncated;
+    if (number_density(i, &truncated) < beta * m_prm.n0) ps.free_surface[i] = 1, ++n;
+  }
+  return n;
+}
+
+PetscErrorCode Integrator::detect_surface(PetscInt *dry_contacts, PetscInt *sparse)
 {
   ParticleStore &ps = particles;
   PetscFunctionBeginUser;
@@ -233,6 +250,7 @@ PetscErrorCode Integrator::detect_surface(PetscInt *dry_contacts)
   arc.wall_min_fluid = m_prm.spec.wall_min_fluid;
   arc.wall_arc_test = m_prm.spec.wall_wet == casefile::NumericsSpec::WallWet::arc;
   surface::detect(ps.x, ps.y, ps.kind, ps.nx, ps.ny, m_nl, arc, ps.free_surface);
+  *sparse = (PetscInt)sparse_to_surface();
   PetscCall(m_halo.update(ps.free_surface));
   m_walls.resolve_links(ps);
   m_walls.dummy_flags(ps);
@@ -254,8 +272,8 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
   m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
   PetscCall(PetscLogEventEnd(events::neigh_build, 0, 0, 0, 0));
 
-  PetscInt dry = 0;
-  PetscCall(detect_surface(&dry));
+  PetscInt dry = 0, sparse = 0;
+  PetscCall(detect_surface(&dry, &sparse));
 
   PetscCall(PetscLogEventBegin(events::wls_build, 0, 0, 0, 0));
   const double t_wls = MPI_Wtime();
@@ -265,7 +283,7 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
   m_st.build(ps.x, ps.y, m_nl, m_active, m_want, wp);
   m_work_time = MPI_Wtime() - t_wls;
   PetscCall(PetscLogEventEnd(events::wls_build, 0, 0, 0, 0));
-  PetscInt counts[5] = {(PetscInt)m_st.n_first, (PetscInt)m_st.n_none, dry, 0, 0};
+  PetscInt counts[6] = {(PetscInt)m_st.n_first, (PetscInt)m_st.n_none, dry, 0, 0, sparse};
   std::size_t first_bad = ps.n_owned;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
@@ -275,9 +293,10 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
       if (first_bad == ps.n_owned) first_bad = i;
     }
   }
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 5, MPIU_INT, MPI_SUM, m_comm));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 6, MPIU_INT, MPI_SUM, m_comm));
   if (ctx) {
     ctx->stencil_first = counts[0], ctx->stencil_none = counts[1], ctx->dry_contact = counts[2], ctx->surface_fallbacks = counts[3];
+    ctx->sparse_surface = counts[5];
     PetscCall(check_fallbacks(*ctx, counts[3], counts[4], first_bad));
   }
   PetscCall(m_ppe.number_rows(ps, m_st, m_halo));

@@ -58,8 +58,8 @@ PetscErrorCode Integrator::pack(PackingReport *rep)
   for (PetscInt k = 0; k < pk.iterations && !rep->converged; ++k) {
     PetscCall(decompose(nullptr));
     m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
-    PetscInt dry;
-    PetscCall(detect_surface(&dry));
+    PetscInt dry, sparse;
+    PetscCall(detect_surface(&dry, &sparse));
     PetscCall(shift_displacements(0.0));
     // judged below the surface region, where the density term acts: the largest shift stalls
     // at 1e-4 - 1e-3 l0 on a few particles that swing back and forth in the corners at the toe,

@@ -37,6 +37,7 @@ struct StepContext {
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
+  PetscInt sparse_surface = 0;  ///< fluid made free surface by the sparse-density rule this step (global)
   Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
   Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
@@ -148,7 +149,9 @@ private:
   void count_crossings();
   void update_density();
   Real number_density(std::size_t i, bool *truncated) const;
-  PetscErrorCode detect_surface(PetscInt *dry_contacts);
+  PetscErrorCode detect_surface(PetscInt *dry_contacts, PetscInt *sparse);
+  /// owned interior fluid below numerics.sparse_surface_density n0 made free surface; how many
+  std::size_t sparse_to_surface();
   PetscErrorCode density_error(Real err[2]);
   PetscErrorCode fit_volumes(PackingReport *report);
   std::string describe_particle(std::size_t i) const;

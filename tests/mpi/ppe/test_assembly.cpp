@@ -27,8 +27,9 @@ casefile::CaseSpec tank_case()
   return s;
 }
 
-/// Distribute the generated set (fluid jittered deterministically by id) over comm.
-PetscErrorCode make(MPI_Comm comm, time::Integrator &integ, const casefile::CaseSpec &spec)
+/// Distribute the generated set (fluid jittered deterministically by id, then its positions
+/// scaled by `spread` about the origin, the tank's corner) over comm.
+PetscErrorCode make(MPI_Comm comm, time::Integrator &integ, const casefile::CaseSpec &spec, Real spread = 1.0)
 {
   PetscMPIInt rank, size;
   PetscFunctionBeginUser;
@@ -45,7 +46,9 @@ PetscErrorCode make(MPI_Comm comm, time::Integrator &integ, const casefile::Case
       std::mt19937 rng((unsigned)k);
       std::uniform_real_distribution<Real> U(-0.1, 0.1);
       g.x += U(rng) * spec.resolution.l0, g.y += U(rng) * spec.resolution.l0;
+      g.x *= spread, g.y *= spread;
     }
+    // refresh_geometry migrates what spreading moved out of its slab
     if (slabs.owner(g.x) == rank)
       integ.particles.push_back(particles::ParticleRecord{g.x, g.y, 0, 0, 0, g.nx, g.ny, (GlobalId)k, (GlobalId)g.link, 0, (std::int8_t)g.kind});
   }
@@ -189,4 +192,72 @@ TEST(Ppe, SparsifiedPreconditioningMatrixKeepsTheRowSums)
   Real scale = 0;
   for (Real v : whole) scale = std::max(scale, std::fabs(v));
   for (std::size_t r = 0; r < whole.size(); ++r) EXPECT_NEAR(sparse[r], whole[r], 1e-12 * std::max(scale, 1.0)) << "row " << r;
+}
+
+namespace {
+/// gid -> (free surface, has a PPE row) of the fluid after one step, gathered on every rank
+PetscErrorCode fluid_flags(const casefile::CaseSpec &spec, Real spread, std::map<GlobalId, int> &flags, PetscInt *sparse)
+{
+  PetscFunctionBeginUser;
+  time::Integrator integ;
+  PetscCall(make(PETSC_COMM_WORLD, integ, spec, spread));
+  time::StepContext ctx;
+  ctx.dt = 1e-4;
+  PetscCall(integ.step(ctx));
+  *sparse = ctx.sparse_surface;
+  const auto &ps = integ.particles;
+  std::vector<long long> mine;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if ((Kind)ps.kind[i] == Kind::fluid) mine.push_back((long long)ps.gid[i]), mine.push_back(2 * ps.free_surface[i] + (ps.row[i] >= 0));
+  PetscMPIInt size;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  int c = (int)mine.size();
+  std::vector<int> counts(size), displ(size, 0);
+  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD);
+  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<long long> all(displ[size - 1] + counts[size - 1]);
+  MPI_Allgatherv(mine.data(), c, MPI_LONG_LONG, all.data(), counts.data(), displ.data(), MPI_LONG_LONG, PETSC_COMM_WORLD);
+  for (std::size_t k = 0; k < all.size(); k += 2) flags[(GlobalId)all[k]] = (int)all[k + 1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+} // namespace
+
+TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
+{
+  // numerics.sparse_surface_density: water at its lattice spacing (jittered) keeps every row the
+  // arcs give it, next to walls and corners too, and so does a cloud spread to 1.1 l0 (number
+  // density about 0.83 n0); one spread to 1.25 l0 (0.64 n0), whose arcs still close, loses the rows
+  // of its inside, and the step counts exactly those.
+  auto on = tank_case();
+  on.geometry.fluid[0].hi = {0.6, 0.2}; // room to spread
+  auto off = on;
+  off.numerics.sparse_surface_density = 0;
+  ASSERT_GT(on.numerics.sparse_surface_density, 0.5) << "on by default";
+  for (Real spread : {1.0, 1.1, 1.25}) {
+    std::map<GlobalId, int> a, b;
+    PetscInt na, nb;
+    ASSERT_EQ(fluid_flags(off, spread, a, &na), PETSC_SUCCESS);
+    ASSERT_EQ(fluid_flags(on, spread, b, &nb), PETSC_SUCCESS);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(na, 0);
+    PetscInt interior_off = 0, flipped = 0, rows_on = 0;
+    for (auto &[g, f] : a) {
+      interior_off += (f & 2) == 0;
+      rows_on += (b[g] & 1);
+      if (b[g] != f) {
+        ++flipped;
+        EXPECT_EQ(f, 1) << "gid " << g << ": only interior particles with a row change";
+        EXPECT_EQ(b[g], 2) << "gid " << g << ": and become free surface without one";
+      }
+    }
+    PetscPrintf(PETSC_COMM_WORLD, "spread %.2f: %zu fluid, %d interior by the arcs, %d made free surface (counted %d), %d rows left\n", (double)spread, a.size(),
+                (int)interior_off, (int)flipped, (int)nb, (int)rows_on);
+    EXPECT_EQ(flipped, nb);
+    if (spread < 1.2) {
+      EXPECT_EQ(flipped, 0) << "water, and a cloud at 0.83 n0, keep their rows";
+    } else {
+      EXPECT_GT(interior_off, (PetscInt)(a.size() / 2)) << "the premise: the arcs alone leave most of the cloud interior";
+      EXPECT_GT(flipped, (PetscInt)(interior_off * 3 / 4)) << "the cloud's inside loses its rows";
+    }
+  }
 }
