@@ -230,13 +230,17 @@ std::size_t Integrator::sparse_to_surface()
   // can close every arc of one of them, which then gets a PPE row among too few neighbours to
   // hold water incompressible (T3 at l0 = 0.005: 106 kPa and 15.8 m/s in the lee film).
   ParticleStore &ps = particles;
+  // The sums are kept for the PPE source, at the same positions r* (pressure_source).
   const Real beta = m_prm.spec.sparse_surface_density;
   std::size_t n = 0;
+  m_sum_at_rows.clear();
   if (beta <= 0) return 0;
+  m_sum_at_rows.assign(ps.n_owned, -1.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || ps.free_surface[i]) continue;
     bool truncated;
-    if (number_density(i, &truncated) < beta * m_prm.n0) ps.free_surface[i] = 1, ++n;
+    m_sum_at_rows[i] = number_density(i, &truncated);
+    if (m_sum_at_rows[i] < beta * m_prm.n0) ps.free_surface[i] = 1, ++n;
   }
   return n;
 }
@@ -391,6 +395,11 @@ void Integrator::hyperviscous_damping()
   }
 }
 
+bool Integrator::cuts_sum(std::size_t j, Real r) const
+{
+  return is_fluid(particles, j) && particles.free_surface[j] && (m_wendland || r < m_prm.r_e);
+}
+
 Real Integrator::number_density(std::size_t i, bool *truncated) const
 {
   // the MPS weight within r_e, or the Wendland kernel over the stencil support r_d (the wall and
@@ -407,11 +416,26 @@ Real Integrator::number_density(std::size_t i, bool *truncated) const
     const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
     if (m_wendland) n += ps.vol[j] * m_kernel(r);
     else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
-    cut |= is_fluid(ps, j) && ps.free_surface[j] && (m_wendland || r < m_prm.r_e);
+    cut |= cuts_sum(j, r);
   }
   *truncated = cut;
   if (m_wendland) n += (ps.vol[i] - 1.0) * m_kernel(0.0);
   return n;
+}
+
+Real Integrator::number_density_at_row(std::size_t i, bool *truncated) const
+{
+  // the sum from the sparse-density rule, if it made one (the same arithmetic, so the same bits);
+  // only the truncation, which needs the final surface flags, is looked at again
+  if (i >= m_sum_at_rows.size() || m_sum_at_rows[i] < 0) return number_density(i, truncated);
+  const ParticleStore &ps = particles;
+  bool cut = false;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i) && !cut; ++k) {
+    const std::size_t j = m_nl[k];
+    cut = cuts_sum(j, m_wendland ? 0.0 : dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]));
+  }
+  *truncated = cut;
+  return m_sum_at_rows[i];
 }
 
 void Integrator::pressure_source(Real dt)
@@ -438,7 +462,7 @@ void Integrator::pressure_source(Real dt)
     if (src != Source::divergence) {
       // number density at the predicted positions (the particles are at r* during the solve)
       bool truncated;
-      const Real n = number_density(i, &truncated), ratio = n / m_prm.n0;
+      const Real n = number_density_at_row(i, &truncated), ratio = n / m_prm.n0;
       if (m_track_density && is_fluid(ps, i)) m_density[i] = m_prm.rho * n / m_prm.n0;
       if (src == Source::density) {
         s = (1.0 - ratio) / dt2;
@@ -453,6 +477,7 @@ void Integrator::pressure_source(Real dt)
     }
     m_src[i] = s;
   }
+  m_sum_at_rows.clear(); // valid at these positions only
 }
 
 void Integrator::update_density()

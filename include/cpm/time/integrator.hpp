@@ -149,6 +149,10 @@ private:
   void count_crossings();
   void update_density();
   Real number_density(std::size_t i, bool *truncated) const;
+  /// number_density for a PPE row in the step's source, from the sparse-density rule's sums
+  Real number_density_at_row(std::size_t i, bool *truncated) const;
+  /// a free-surface fluid neighbour j at distance r shortens the kernel sum (the missing air)
+  bool cuts_sum(std::size_t j, Real r) const;
   PetscErrorCode detect_surface(PetscInt *dry_contacts, PetscInt *sparse);
   /// owned interior fluid below numerics.sparse_surface_density n0 made free surface; how many
   std::size_t sparse_to_surface();
@@ -187,6 +191,7 @@ private:
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;
   std::vector<Real> m_density;
+  std::vector<Real> m_sum_at_rows; ///< owned: kernel sums of the sparse-density rule at r*, -1 where none; cleared by pressure_source
   std::vector<Real> m_weight; ///< slab cost weight per owned particle (balance checks)
   bool m_density_current = false, m_track_density = false;
   PetscInt m_nan_step = -1;

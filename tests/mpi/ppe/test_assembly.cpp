@@ -226,7 +226,7 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
 {
   // numerics.sparse_surface_density: water at its lattice spacing (jittered) keeps every row the
   // arcs give it, next to walls and corners too, and so does a cloud spread to 1.1 l0 (number
-  // density about 0.83 n0); one spread to 1.25 l0 (0.64 n0), whose arcs still close, loses the rows
+  // density 0.78 n0 on a lattice); one spread to 1.25 l0 (0.54 n0), whose arcs still close, loses the rows
   // of its inside, and the step counts exactly those.
   auto on = tank_case();
   on.geometry.fluid[0].hi = {0.6, 0.2}; // room to spread
@@ -254,7 +254,7 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
                 (int)interior_off, (int)flipped, (int)nb, (int)rows_on);
     EXPECT_EQ(flipped, nb);
     if (spread < 1.2) {
-      EXPECT_EQ(flipped, 0) << "water, and a cloud at 0.83 n0, keep their rows";
+      EXPECT_EQ(flipped, 0) << "water, and a cloud at 0.78 n0, keep their rows";
     } else {
       EXPECT_GT(interior_off, (PetscInt)(a.size() / 2)) << "the premise: the arcs alone leave most of the cloud interior";
       EXPECT_GT(flipped, (PetscInt)(interior_off * 3 / 4)) << "the cloud's inside loses its rows";
