@@ -335,6 +335,7 @@ PetscErrorCode Integrator::refresh_geometry()
   PetscFunctionBeginUser;
   PetscCall(decompose(nullptr));
   PetscCall(build_geometry(nullptr));
+  m_sum_at_rows.clear(); // no PPE source follows at these positions
   PetscCall(m_halo.update({&particles.p}));
   m_walls.dummy_pressure(particles, m_prm.rho, m_prm.gx, m_prm.gy);
   PetscFunctionReturn(PETSC_SUCCESS);

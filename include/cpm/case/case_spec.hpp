@@ -179,7 +179,7 @@ struct NumericsSpec {
   int wall_min_fluid = 2;              ///< a wall particle needs this many fluid neighbours within 2 l0 to be wet
   /// A fluid particle the arcs leave interior whose number density is below this fraction of n0
   /// is made free surface (p = 0): a loose cloud (an overtopped film, splash) whose arcs happen to
-  /// close cannot carry an incompressible PPE row (docs/seawall.md section 8). 0: off.
+  /// close cannot carry an incompressible PPE row (docs/seawall.md section 7). 0: off.
   double sparse_surface_density = 0.7;
 };
 

@@ -191,7 +191,9 @@ private:
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;
   std::vector<Real> m_density;
-  std::vector<Real> m_sum_at_rows; ///< owned: kernel sums of the sparse-density rule at r*, -1 where none; cleared by pressure_source
+  /// owned: the sparse-density rule's kernel sums, -1 where it made none; valid from build_geometry
+  /// to the step's pressure_source (the same positions), cleared by it and by refresh_geometry
+  std::vector<Real> m_sum_at_rows;
   std::vector<Real> m_weight; ///< slab cost weight per owned particle (balance checks)
   bool m_density_current = false, m_track_density = false;
   PetscInt m_nan_step = -1;

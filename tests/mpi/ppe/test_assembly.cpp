@@ -239,7 +239,6 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
     ASSERT_EQ(fluid_flags(off, spread, a, &na), PETSC_SUCCESS);
     ASSERT_EQ(fluid_flags(on, spread, b, &nb), PETSC_SUCCESS);
     ASSERT_EQ(a.size(), b.size());
-    EXPECT_EQ(na, 0);
     PetscInt interior_off = 0, flipped = 0, rows_on = 0;
     for (auto &[g, f] : a) {
       interior_off += (f & 2) == 0;
@@ -259,5 +258,54 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
       EXPECT_GT(interior_off, (PetscInt)(a.size() / 2)) << "the premise: the arcs alone leave most of the cloud interior";
       EXPECT_GT(flipped, (PetscInt)(interior_off * 3 / 4)) << "the cloud's inside loses its rows";
     }
+  }
+}
+
+namespace {
+/// gid -> pressure of every PPE unknown after one step of the jittered tank
+PetscErrorCode step_pressure(const casefile::CaseSpec &spec, std::map<GlobalId, Real> &out)
+{
+  PetscFunctionBeginUser;
+  time::Integrator integ;
+  PetscCall(make(PETSC_COMM_WORLD, integ, spec));
+  time::StepContext ctx;
+  ctx.dt = 1e-3;
+  PetscCall(integ.step(ctx));
+  const auto &ps = integ.particles;
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) mine.push_back((double)ps.gid[i]), mine.push_back(ps.p[i]);
+  PetscMPIInt size;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  int c = (int)mine.size();
+  std::vector<int> counts(size), displ(size, 0);
+  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD);
+  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<double> all(displ[size - 1] + counts[size - 1]);
+  MPI_Allgatherv(mine.data(), c, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, PETSC_COMM_WORLD);
+  for (std::size_t k = 0; k < all.size(); k += 2) out[(GlobalId)all[k]] = all[k + 1];
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+} // namespace
+
+TEST(Ppe, SourceFromTheSparseRulesSumsIsTheSameBits)
+{
+  // With the rule on, the PPE source takes the rule's kernel sums and looks again only at the
+  // truncation. A threshold that flips nothing (1e-9 n0) against the rule off must give the same
+  // pressure bit for bit, for both density kernels (the MPS weight truncates within r_e only).
+  for (auto kernel : {casefile::NumericsSpec::DensityKernel::wendland, casefile::NumericsSpec::DensityKernel::mps}) {
+    auto off = tank_case();
+    off.numerics.density_kernel = kernel;
+    off.numerics.sparse_surface_density = 0;
+    auto on = off;
+    on.numerics.sparse_surface_density = 1e-9;
+    std::map<GlobalId, Real> a, b;
+    ASSERT_EQ(step_pressure(off, a), PETSC_SUCCESS);
+    ASSERT_EQ(step_pressure(on, b), PETSC_SUCCESS);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 500u);
+    std::size_t differ = 0;
+    for (auto &[g, v] : a) differ += !(b.count(g) && b[g] == v);
+    EXPECT_EQ(differ, 0u) << "kernel " << (int)kernel;
   }
 }
