@@ -57,6 +57,22 @@ PetscErrorCode make(MPI_Comm comm, time::Integrator &integ, const casefile::Case
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+/// (gid, value) pairs of every rank, as gid -> value on every rank
+std::map<GlobalId, Real> gather_by_gid(MPI_Comm comm, const std::vector<double> &mine)
+{
+  PetscMPIInt size;
+  MPI_Comm_size(comm, &size);
+  int c = (int)mine.size();
+  std::vector<int> counts(size), displ(size, 0);
+  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
+  std::vector<double> all(displ[size - 1] + counts[size - 1]);
+  MPI_Allgatherv(mine.data(), c, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm);
+  std::map<GlobalId, Real> out;
+  for (std::size_t k = 0; k < all.size(); k += 2) out[(GlobalId)all[k]] = all[k + 1];
+  return out;
+}
+
 /// Matrix action on f(gid) = sin(3 gid); returns gid -> (row?, result)
 PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out)
 {
@@ -67,20 +83,10 @@ PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out)
   auto &ppe = integ.ppe_solver();
   PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
   PetscCall(ppe.apply(ps, f, y));
-  // gather (gid, y) for unknown rows to every rank
   std::vector<double> mine;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.row[i] >= 0) mine.push_back((double)ps.gid[i]), mine.push_back(y[i]);
-  PetscMPIInt size;
-  MPI_Comm comm = integ.comm();
-  MPI_Comm_size(comm, &size);
-  int c = (int)mine.size();
-  std::vector<int> counts(size), displ(size, 0);
-  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
-  std::vector<double> all(displ[size - 1] + counts[size - 1]);
-  MPI_Allgatherv(mine.data(), c, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, comm);
-  for (std::size_t k = 0; k < all.size(); k += 2) out[(GlobalId)all[k]] = all[k + 1];
+  out = gather_by_gid(integ.comm(), mine);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
@@ -206,18 +212,10 @@ PetscErrorCode fluid_flags(const casefile::CaseSpec &spec, Real spread, std::map
   PetscCall(integ.step(ctx));
   *sparse = ctx.sparse_surface;
   const auto &ps = integ.particles;
-  std::vector<long long> mine;
+  std::vector<double> mine;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if ((Kind)ps.kind[i] == Kind::fluid) mine.push_back((long long)ps.gid[i]), mine.push_back(2 * ps.free_surface[i] + (ps.row[i] >= 0));
-  PetscMPIInt size;
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
-  int c = (int)mine.size();
-  std::vector<int> counts(size), displ(size, 0);
-  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD);
-  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
-  std::vector<long long> all(displ[size - 1] + counts[size - 1]);
-  MPI_Allgatherv(mine.data(), c, MPI_LONG_LONG, all.data(), counts.data(), displ.data(), MPI_LONG_LONG, PETSC_COMM_WORLD);
-  for (std::size_t k = 0; k < all.size(); k += 2) flags[(GlobalId)all[k]] = (int)all[k + 1];
+    if ((Kind)ps.kind[i] == Kind::fluid) mine.push_back((double)ps.gid[i]), mine.push_back(2 * ps.free_surface[i] + (ps.row[i] >= 0));
+  for (auto &[g, f] : gather_by_gid(PETSC_COMM_WORLD, mine)) flags[g] = (int)f;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
@@ -275,15 +273,7 @@ PetscErrorCode step_pressure(const casefile::CaseSpec &spec, std::map<GlobalId, 
   std::vector<double> mine;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.row[i] >= 0) mine.push_back((double)ps.gid[i]), mine.push_back(ps.p[i]);
-  PetscMPIInt size;
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
-  int c = (int)mine.size();
-  std::vector<int> counts(size), displ(size, 0);
-  MPI_Allgather(&c, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD);
-  for (int r = 1; r < size; ++r) displ[r] = displ[r - 1] + counts[r - 1];
-  std::vector<double> all(displ[size - 1] + counts[size - 1]);
-  MPI_Allgatherv(mine.data(), c, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, PETSC_COMM_WORLD);
-  for (std::size_t k = 0; k < all.size(); k += 2) out[(GlobalId)all[k]] = all[k + 1];
+  out = gather_by_gid(PETSC_COMM_WORLD, mine);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
