@@ -201,21 +201,31 @@ TEST(Ppe, SparsifiedPreconditioningMatrixKeepsTheRowSums)
 }
 
 namespace {
-/// gid -> (free surface, has a PPE row) of the fluid after one step, gathered on every rank
-PetscErrorCode fluid_flags(const casefile::CaseSpec &spec, Real spread, std::map<GlobalId, int> &flags, PetscInt *sparse)
+/// One step of the tank (fluid spread by `spread`): gid -> (2 free surface + has a PPE row) of
+/// the fluid, gid -> pressure of every PPE unknown, gathered on every rank; and the step's count
+/// of particles made free surface by the sparse-density rule.
+struct Stepped {
+  std::map<GlobalId, int> flags;
+  std::map<GlobalId, Real> pressure;
+  PetscInt sparse = 0;
+};
+PetscErrorCode one_step(const casefile::CaseSpec &spec, Real spread, Real dt, Stepped &out)
 {
   PetscFunctionBeginUser;
   time::Integrator integ;
   PetscCall(make(PETSC_COMM_WORLD, integ, spec, spread));
   time::StepContext ctx;
-  ctx.dt = 1e-4;
+  ctx.dt = dt;
   PetscCall(integ.step(ctx));
-  *sparse = ctx.sparse_surface;
+  out.sparse = ctx.sparse_surface;
   const auto &ps = integ.particles;
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if ((Kind)ps.kind[i] == Kind::fluid) mine.push_back((double)ps.gid[i]), mine.push_back(2 * ps.free_surface[i] + (ps.row[i] >= 0));
-  for (auto &[g, f] : gather_by_gid(PETSC_COMM_WORLD, mine)) flags[g] = (int)f;
+  std::vector<double> flags, pressure;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if ((Kind)ps.kind[i] == Kind::fluid) flags.push_back((double)ps.gid[i]), flags.push_back(2 * ps.free_surface[i] + (ps.row[i] >= 0));
+    if (ps.row[i] >= 0) pressure.push_back((double)ps.gid[i]), pressure.push_back(ps.p[i]);
+  }
+  for (auto &[g, f] : gather_by_gid(PETSC_COMM_WORLD, flags)) out.flags[g] = (int)f;
+  out.pressure = gather_by_gid(PETSC_COMM_WORLD, pressure);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 } // namespace
@@ -232,10 +242,11 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
   off.numerics.sparse_surface_density = 0;
   ASSERT_GT(on.numerics.sparse_surface_density, 0.5) << "on by default";
   for (Real spread : {1.0, 1.1, 1.25}) {
-    std::map<GlobalId, int> a, b;
-    PetscInt na, nb;
-    ASSERT_EQ(fluid_flags(off, spread, a, &na), PETSC_SUCCESS);
-    ASSERT_EQ(fluid_flags(on, spread, b, &nb), PETSC_SUCCESS);
+    Stepped so, sn;
+    ASSERT_EQ(one_step(off, spread, 1e-4, so), PETSC_SUCCESS);
+    ASSERT_EQ(one_step(on, spread, 1e-4, sn), PETSC_SUCCESS);
+    auto &a = so.flags, &b = sn.flags;
+    const PetscInt nb = sn.sparse;
     ASSERT_EQ(a.size(), b.size());
     PetscInt interior_off = 0, flipped = 0, rows_on = 0;
     for (auto &[g, f] : a) {
@@ -259,25 +270,6 @@ TEST(Ppe, SparseCloudGetsNoRowsWaterKeepsThem)
   }
 }
 
-namespace {
-/// gid -> pressure of every PPE unknown after one step of the jittered tank
-PetscErrorCode step_pressure(const casefile::CaseSpec &spec, std::map<GlobalId, Real> &out)
-{
-  PetscFunctionBeginUser;
-  time::Integrator integ;
-  PetscCall(make(PETSC_COMM_WORLD, integ, spec));
-  time::StepContext ctx;
-  ctx.dt = 1e-3;
-  PetscCall(integ.step(ctx));
-  const auto &ps = integ.particles;
-  std::vector<double> mine;
-  for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (ps.row[i] >= 0) mine.push_back((double)ps.gid[i]), mine.push_back(ps.p[i]);
-  out = gather_by_gid(PETSC_COMM_WORLD, mine);
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-} // namespace
-
 TEST(Ppe, SourceFromTheSparseRulesSumsIsTheSameBits)
 {
   // With the rule on, the PPE source takes the rule's kernel sums and looks again only at the
@@ -289,9 +281,10 @@ TEST(Ppe, SourceFromTheSparseRulesSumsIsTheSameBits)
     off.numerics.sparse_surface_density = 0;
     auto on = off;
     on.numerics.sparse_surface_density = 1e-9;
-    std::map<GlobalId, Real> a, b;
-    ASSERT_EQ(step_pressure(off, a), PETSC_SUCCESS);
-    ASSERT_EQ(step_pressure(on, b), PETSC_SUCCESS);
+    Stepped so, sn;
+    ASSERT_EQ(one_step(off, 1.0, 1e-3, so), PETSC_SUCCESS);
+    ASSERT_EQ(one_step(on, 1.0, 1e-3, sn), PETSC_SUCCESS);
+    auto &a = so.pressure, &b = sn.pressure;
     ASSERT_EQ(a.size(), b.size());
     ASSERT_GT(a.size(), 500u);
     std::size_t differ = 0;
