@@ -4,18 +4,22 @@
 # times interleaved. Prints the median PPE solve time, PCSetUp + KSPSolve (PETSc logs the
 # preconditioner set-up outside the KSPSolve event), and the mean iterations.
 # Usage: tools/bench/ppe_phases.sh [L0=0.02] [STEPS=50] [REPEATS=3]
+# PPE_PHASES_DIR=DIR keeps the three checkpoints in DIR/ck_* and reuses them on the next call (at
+# l0 = 0.005 the run to 8.2 s takes about an hour; the variants another quarter).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 l0="${1:-0.02}"; steps="${2:-50}"; repeats="${3:-3}"
 dt=$(/usr/bin/python3 -c "print(0.1 * $l0)")
-work="$(mktemp -d)"
+keep="${PPE_PHASES_DIR:-}"
+work="${keep:-$(mktemp -d)}"; mkdir -p "$work"
 exe="$here/build/cpm_petsc"
 echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
 # phase -> simulated time (T2: the crest passes g1 at 4.61 s, hits the S1 wall at ~7.8 s, overtops until ~8.5 s)
 declare -A T=([early]=4.0 [impact]=7.7 [overtopping]=8.2)
 prev=""
 for ph in early impact overtopping; do
+  if [ -f "$work/ck_$ph/checkpoint.h5" ]; then echo "reusing $work/ck_$ph"; prev=$ph; continue; fi
   n=$(/usr/bin/python3 -c "print(round(${T[$ph]} / $dt))")
   if [ -z "$prev" ]; then
     mpirun -n 2 "$exe" -case "$here/cases/t2.yaml" -out "$work/run" -set resolution.l0="$l0" -set time.dt="$dt" -set time.mode=fixed \
@@ -34,7 +38,9 @@ variants=(
   "strong_threshold 0.25|-ppe_pc_hypre_boomeramg_strong_threshold 0.25"
   "strong_threshold 0.7|-ppe_pc_hypre_boomeramg_strong_threshold 0.7"
   "agg_nl 0|-ppe_pc_hypre_boomeramg_agg_nl 0"
-  "HMIS coarsening, ext+i, P_max 4|-ppe_pc_hypre_boomeramg_coarsen_type HMIS -ppe_pc_hypre_boomeramg_interp_type ext+i -ppe_pc_hypre_boomeramg_P_max 4"
+  "Falgout coarsening, classical interp.|-ppe_pc_hypre_boomeramg_coarsen_type Falgout -ppe_pc_hypre_boomeramg_interp_type classical -ppe_pc_hypre_boomeramg_P_max 0"
+  "AMG on the whole matrix (drop_tol 0)|-ppe_pc_drop_tol 0"
+  "drop_tol 0.5|-ppe_pc_drop_tol 0.5"
   "reuse up to 10 steps|-ppe_pc_reuse_max 10"
   "gamg|-ppe_pc_type gamg"
   "bjacobi + ilu|-ppe_pc_type bjacobi -ppe_sub_pc_type ilu"
@@ -80,4 +86,4 @@ for k, name in enumerate(names):
     if bad:
         print(f"{'':36s}  failed {bad} of {3 * repeats}: {why[:150]}")
 PY
-rm -rf "$work"
+if [ -n "$keep" ]; then rm -rf "$work"/v_*; else rm -rf "$work"; fi
