@@ -45,6 +45,7 @@ variants=(
   "gamg|-ppe_pc_type gamg"
   "bjacobi + ilu|-ppe_pc_type bjacobi -ppe_sub_pc_type ilu"
 )
+rm -rf "$work"/v_*  # a kept directory's variants from an earlier call must not be read as this call's
 for r in $(seq 1 "$repeats"); do
   for ph in early impact overtopping; do
     for k in "${!variants[@]}"; do
@@ -65,9 +66,9 @@ names = [v.split("|")[0] for v in sys.argv[4:4 + nv]]
 print(f"\n{'variant':36s}" + "".join(f"{ph:>24s}" for ph in ("early", "impact", "overtopping")))
 print(f"{'':36s}" + "".join(f"{'PCSetUp+KSPSolve s / its':>24s}" for _ in range(3)))
 for k, name in enumerate(names):
-    row = f"{name:36s}"
+    row, bad = f"{name:36s}", 0
     for ph in ("early", "impact", "overtopping"):
-        t, its, bad = [], [], 0
+        t, its = [], []
         for r in range(1, repeats + 1):
             f = f"{work}/v_{ph}_{k}_{r}/summary.json"
             s = json.load(open(f)) if os.path.exists(f) else {"status": "missing"}
