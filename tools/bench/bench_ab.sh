@@ -9,12 +9,13 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
+source "$here/tools/bench/machine.sh"
 a="$1"; b="$2"; ranks="${3:-1}"; steps="${4:-30}"; repeats="${5:-5}"
 shift $(( $# < 5 ? $# : 5 )); [ "${1:-}" = "--" ] && shift
 extra=("$@")
 [ ${#extra[@]} -eq 0 ] && extra=(-case "$here/cases/dam_break.yaml" -set resolution.l0=0.0063)
 work="$(mktemp -d)"
-echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
+machine_line
 echo "A = $a ${A_ARGS:-}"; echo "B = $b ${B_ARGS:-}"; echo "$ranks rank(s), $steps steps, $repeats repeats, args: ${extra[*]}"
 for r in $(seq 1 "$repeats"); do
   for v in A B; do

@@ -7,9 +7,10 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
+source "$here/tools/bench/machine.sh"
 steps="${1:-60}"; repeats="${2:-3}"
 work="$(mktemp -d)"
-echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem/{print $2}') GiB"
+machine_line
 for r in $(seq 1 "$repeats"); do
   for n in 1 2; do
     mpirun -n "$n" "$here/build/cpm_petsc" -case "$here/cases/dam_break.yaml" -out "$work/np${n}_r${r}" \

@@ -15,6 +15,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
+source "$here/tools/bench/machine.sh"
 ranks="$1"; steps="$2"; repeats="$3"; start="$4"; vfile="$5"
 exe="${CPM_EXE:-$here/build/cpm_petsc}"
 work="$(mktemp -d)"
@@ -27,7 +28,7 @@ else
   step0=0
   from=(-case "$start")
 fi
-echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
+machine_line
 echo "build: $exe ($(git -C "$here" rev-parse --short HEAD)) unless a variant names its own; start: $start (step $step0); $ranks rank(s), $steps steps, $repeats repeats; CPM_ARGS: ${CPM_ARGS:-}"
 for r in $(seq 1 "$repeats"); do
   for k in "${!variants[@]}"; do

@@ -5,16 +5,18 @@
 # preconditioner set-up outside the KSPSolve event), and the mean iterations.
 # Usage: tools/bench/ppe_phases.sh [L0=0.02] [STEPS=50] [REPEATS=3]
 # PPE_PHASES_DIR=DIR keeps the three checkpoints in DIR/ck_* and reuses them on the next call (at
-# l0 = 0.005 the run to 8.2 s takes about an hour; the variants another quarter).
+# l0 = 0.005 the run to 8.2 s takes about an hour; the variants another quarter), and leaves the
+# variants' runs in DIR/v_* until the next call.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
+source "$here/tools/bench/machine.sh"
 l0="${1:-0.02}"; steps="${2:-50}"; repeats="${3:-3}"
 dt=$(/usr/bin/python3 -c "print(0.1 * $l0)")
 keep="${PPE_PHASES_DIR:-}"
 work="${keep:-$(mktemp -d)}"; mkdir -p "$work"
 exe="$here/build/cpm_petsc"
-echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
+machine_line
 # phase -> simulated time (T2: the crest passes g1 at 4.61 s, hits the S1 wall at ~7.8 s, overtops until ~8.5 s)
 declare -A T=([early]=4.0 [impact]=7.7 [overtopping]=8.2)
 prev=""
@@ -87,4 +89,4 @@ for k, name in enumerate(names):
     if bad:
         print(f"{'':36s}  failed {bad} of {3 * repeats}: {why[:150]}")
 PY
-if [ -n "$keep" ]; then rm -rf "$work"/v_*; else rm -rf "$work"; fi
+[ -n "$keep" ] || rm -rf "$work"

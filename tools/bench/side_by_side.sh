@@ -13,12 +13,13 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
+source "$here/tools/bench/machine.sh"
 out="$1"; ranks="$2"; a_opts="$3"; b_opts="$4"
 shift 4; [ "${1:-}" = "--" ] && shift
 extra=("$@")
 exe="${CPM_EXE:-$here/build/cpm_petsc}"
 mkdir -p "$out"
-echo "machine: $(nproc --all) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
+machine_line
 echo "build: $exe ($(git -C "$here" rev-parse --short HEAD)); $ranks rank(s) each; args: ${extra[*]}"
 echo "A: $a_opts"; echo "B: $b_opts"
 pids=()
@@ -32,6 +33,9 @@ done
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 [ $status -eq 0 ] || echo "a run failed: see $out/A.log and $out/B.log"
+for v in A B; do
+  [ -f "$out/$v/summary.json" ] || { echo "no $out/$v/summary.json: the run stopped before it wrote one"; exit 1; }
+done
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys
 out = sys.argv[1]
@@ -48,6 +52,6 @@ for name, f in rows:
 PY
 kind=summary
 grep -q "type: overtopping" "$out/A/resolved_case.yaml" && kind="seawall --no-snapshots --out $out/plots --labels A,B"
-# shellcheck disable=SC2086
-PYTHONPATH="$here/python" /usr/bin/python3 -m cpmflume $kind "$out/A" "$out/B"
+# shellcheck disable=SC2086  # $kind is a subcommand with its options
+/usr/bin/python3 -m cpmflume $kind "$out/A" "$out/B"
 exit $status
