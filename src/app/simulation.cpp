@@ -345,6 +345,9 @@ PetscErrorCode Simulation::restore_run_state()
   m_ctx.removed_total = (PetscInt)S.ints["removed_total"], m_ctx.penetrations_total = (PetscInt)S.ints["penetrations_total"];
   m_ctx.cfl_breaches = (PetscInt)S.ints["cfl_breaches"];
   m_ctx.wall_pushes = m_rank == 0 ? (PetscInt)S.ints["wall_pushes"] : 0;
+  // older checkpoints have no collision counts: the totals then cover this segment only
+  m_ctx.collisions_fluid = m_rank == 0 && S.ints.count("collisions_fluid") ? S.ints["collisions_fluid"] : 0;
+  m_ctx.collisions_solid = m_rank == 0 && S.ints.count("collisions_solid") ? S.ints["collisions_solid"] : 0;
   m_ctx.velocity_jumps = S.ints.count("velocity_jumps") ? (PetscInt)S.ints["velocity_jumps"] : 0; // older checkpoints have none
   // a continuation counts with the first segment's ratio unless told otherwise
   if (!m_jump_ratio_set && S.reals.count("jump_ratio")) m_jump_ratio = S.reals["jump_ratio"], m_integ.set_jump_ratio(m_jump_ratio);
@@ -453,6 +456,9 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   PetscCallMPI(MPI_Allreduce(lines_local.data(), lines.data(), (int)lines.size(), MPI_LONG_LONG, MPI_SUM, m_comm));
   long long pushes = ctx.wall_pushes, pushes_total = 0;
   PetscCallMPI(MPI_Allreduce(&pushes, &pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
+  long long coll[2] = {ctx.collisions_fluid, ctx.collisions_solid};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, coll, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
+  S.ints["collisions_fluid"] = coll[0], S.ints["collisions_solid"] = coll[1];
   S.strings["case_yaml"] = m_resolved_yaml;
   S.strings["case_file"] = m_spec.source_file;
   S.strings["version"] = version_string, S.strings["git_sha"] = git_sha;
@@ -792,6 +798,8 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, n_now, 3, MPI_LONG_LONG, MPI_SUM, m_comm));
   long long pushes = m_ctx.wall_pushes;
   PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
+  m_collisions_total[0] = m_ctx.collisions_fluid, m_collisions_total[1] = m_ctx.collisions_solid;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_collisions_total, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
   bool written = true;
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), comm.str(), ppe_solve_time, rss_sum, n_now);
   PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
@@ -820,6 +828,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"removed_particles\": " << m_ctx.removed_total << ",\n  \"penetrations\": " << m_ctx.penetrations_total << ",\n";
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
+  js << "  \"collisions\": {\"fluid_pairs\": " << m_collisions_total[0] << ", \"fluid_solid\": " << m_collisions_total[1] << "},\n";
   js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
   {
     const double n = std::max(1.0, (double)m_ctx.step);

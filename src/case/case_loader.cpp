@@ -637,7 +637,7 @@ const std::vector<std::string> kWave = {"amplitude", "mode"};
 const std::vector<std::string> kResolution = {"l0", "jitter", "seed"};
 const std::vector<std::string> kTime = {"end", "mode", "dt", "cfl", "cfl_max", "on_cfl_breach"};
 const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_ratio", "arc_radius_ratio", "wet_sector_shrink_deg",
-                                            "source", "density_weight", "artificial_viscosity", "hyperviscosity", "dry_wall_surface", "min_neighbors",
+                                            "source", "density_weight", "artificial_viscosity", "hyperviscosity", "regularisation_dt", "dry_wall_surface", "min_neighbors",
                                             "rcond_min", "stencil_fallback_limit", "shifting", "packing", "collision", "on_penetration", "on_escape", "wall_row",
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel",
                                             "sparse_surface_density"};
@@ -1370,6 +1370,7 @@ private:
     opt_number(f, "density_weight", &m.density_weight, Range::ge(0));
     opt_number(f, "artificial_viscosity", &m.artificial_viscosity, Range::ge(0));
     opt_number(f, "hyperviscosity", &m.hyperviscosity, Range::cc(0, 0.01));
+    opt_number(f, "regularisation_dt", &m.regularisation_dt, Range::ge(0));
     opt_bool(f, "dry_wall_surface", &m.dry_wall_surface);
     opt_integer(f, "min_neighbors", &m.min_neighbors, 5, 60);
     opt_number(f, "rcond_min", &m.rcond_min, Range::oo(0, 1));
@@ -1966,6 +1967,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  density_weight: " << num_text(m.density_weight) << "\n";
     o << "  artificial_viscosity: " << num_text(m.artificial_viscosity) << "\n";
     o << "  hyperviscosity: " << num_text(m.hyperviscosity) << "\n";
+    o << "  regularisation_dt: " << num_text(m.regularisation_dt) << "\n";
     o << "  dry_wall_surface: " << b2s(m.dry_wall_surface) << "\n";
     o << "  min_neighbors: " << m.min_neighbors << "\n";
     o << "  rcond_min: " << num_text(m.rcond_min) << "\n";

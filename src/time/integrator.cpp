@@ -389,7 +389,7 @@ void Integrator::hyperviscous_damping()
   // dummies, and the free surface with surface_gradient: first) take the centre's, so the
   // boundary layer's and the surface's real curvature is not damped through them.
   const ParticleStore &ps = particles;
-  const Real c = m_prm.spec.hyperviscosity * std::pow(m_prm.l0, 4);
+  const Real c = m_prm.spec.hyperviscosity * m_reg_scale * std::pow(m_prm.l0, 4);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (std::isnan(m_lu[i])) continue;
     m_us[i] -= c * m_st.laplacian_where_defined(m_nl, m_lu, i), m_vs[i] -= c * m_st.laplacian_where_defined(m_nl, m_lv, i);
@@ -473,7 +473,7 @@ void Integrator::pressure_source(Real dt)
         // Per step (1/dt^2), as in the Khayyer-Gotoh family: it damps the per-step growth of
         // the approximate projection, which a relaxation over a fixed time does not (at
         // dt = 1e-3 the sloshing tank grew noisy either way; docs/validation.md).
-        s += m_prm.spec.density_weight * (1.0 - ratio) / dt2;
+        s += m_prm.spec.density_weight * m_reg_scale * (1.0 - ratio) / dt2;
       }
     }
     m_src[i] = s;
@@ -520,7 +520,7 @@ void Integrator::corrector(Real dt)
   }
 }
 
-void Integrator::collide()
+void Integrator::collide(StepContext &ctx)
 {
   // Pairs closer than distance_ratio l0 that approach each other lose (1 + e) of their normal
   // approach speed (shared equally between fluid particles; all of it against a wall). Impulses
@@ -538,8 +538,12 @@ void Integrator::collide()
       const Real r = std::sqrt(d2), nx = dx / r, ny = dy / r;
       const Real vn = (ps.u[i] - ps.u[j]) * nx + (ps.v[i] - ps.v[j]) * ny;
       if (vn <= 0) continue;
-      const Real share = is_fluid(ps, j) ? 0.5 : 1.0;
+      const bool fluid_pair = is_fluid(ps, j);
+      const Real share = fluid_pair ? 0.5 : 1.0;
       m_du[i] -= share * (1.0 + e) * vn * nx, m_dv[i] -= share * (1.0 + e) * vn * ny;
+      // each fluid pair is seen from both sides (on their owners' ranks): count it from one
+      if (!fluid_pair) ++ctx.collisions_solid;
+      else if (ps.gid[i] < ps.gid[j]) ++ctx.collisions_fluid;
     }
   }
   for (std::size_t i = 0; i < ps.n_owned; ++i) ps.u[i] += m_du[i], ps.v[i] += m_dv[i];
@@ -555,9 +559,10 @@ PetscErrorCode Integrator::shift_displacements(Real dt)
   // still tank measured this: a second-row particle crept to the surface in 4 s and broke it).
   // The velocity is carried to the new position by a first-order Taylor term.
   ParticleStore &ps = particles;
-  const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient, vol = m_prm.l0 * m_prm.l0;
-  const Real cap = m_prm.spec.shifting.max_fraction * m_prm.l0;
   const bool by_speed = m_prm.spec.shifting.scaling == casefile::ShiftingSpec::Scaling::velocity;
+  // velocity scaling has its dt already; the cap is per step in either
+  const Real h = 0.5 * m_prm.r_d, A = m_prm.spec.shifting.coefficient * (by_speed ? 1 : m_reg_scale), vol = m_prm.l0 * m_prm.l0;
+  const Real cap = m_prm.spec.shifting.max_fraction * m_reg_scale * m_prm.l0;
   const std::size_t n = ps.size();
   PetscFunctionBeginUser;
   m_dx.assign(n, 0.0), m_dy.assign(n, 0.0);
@@ -717,6 +722,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   const Real dt = ctx.dt;
   PetscFunctionBeginUser;
   m_density_current = false;
+  m_reg_scale = m_prm.spec.regularisation_dt > 0 ? dt / m_prm.spec.regularisation_dt : 1;
   m_jumps.begin_step(ctx.v_max, 10.0 * dist(m_prm.gx, m_prm.gy) * dt);
   PetscCall(remove_escaped(ctx));
   PetscCall(decompose(&ctx));
@@ -774,7 +780,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   if (m_prm.spec.collision.enabled) {
     PetscCall(m_halo.update({&ps.u, &ps.v}));
     m_jumps.mark(ps);
-    collide();
+    collide(ctx);
     m_jumps.check_since_mark(Stage::collision, ps);
   }
   // r^{k+1} = r^k + (v^k + v^{k+1}) dt / 2, from r^k (not r*); solids return to where they are

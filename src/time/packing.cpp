@@ -55,6 +55,7 @@ PetscErrorCode Integrator::pack(PackingReport *rep)
   // per-step scaling whatever the run uses: still water has no speed to scale by
   const casefile::ShiftingSpec run_shifting = m_prm.spec.shifting;
   m_prm.spec.shifting.scaling = casefile::ShiftingSpec::Scaling::step;
+  m_reg_scale = 1; // packing iterations have no step: the shifts as given, whatever regularisation_dt
   for (PetscInt k = 0; k < pk.iterations && !rep->converged; ++k) {
     PetscCall(decompose(nullptr));
     m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);

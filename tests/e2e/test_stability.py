@@ -94,3 +94,21 @@ def test_velocity_scaled_shifting_leaves_still_water_still(tmp_path):
     assert step["energy.ke"][1:].min() > 1e-9
     assert vel["energy.ke"].max() < 1e-13
     assert np.abs(vel["level.h"] - 0.5).max() < 1e-7
+
+
+def test_regularisation_per_second_makes_still_water_independent_of_dt(tmp_path):
+    """The still-water instability is the per-step regularisations' (docs/stability.md): at half
+    the step they act twice as much per second, and the lattice is stirred sooner (54x the kinetic
+    energy at 20 s here). With numerics.regularisation_dt they act per second instead, and half
+    the step repeats the full step's kinetic energy history (measured: to 2 digits)."""
+    base = {"resolution.l0": 0.05, "time.mode": "fixed", "time.end": 20, "output.snapshot_interval": 0, "output.timeseries_interval": 0.5}
+    run_case("hydrostatic", tmp_path / "full", ranks=1, sets=base | {"time.dt": 5e-3})
+    run_case("hydrostatic", tmp_path / "half", ranks=1, sets=base | {"time.dt": 2.5e-3})
+    run_case("hydrostatic", tmp_path / "half_per_second", ranks=1, sets=base | {"time.dt": 2.5e-3, "numerics.regularisation_dt": 5e-3})
+    full, half, scaled = (load_run(str(tmp_path / n)).series for n in ("full", "half", "half_per_second"))
+    late = full["t"] >= 5
+    assert len(full["t"]) == len(half["t"]) == len(scaled["t"]) == 41
+    assert np.allclose(full["t"], scaled["t"], atol=1e-9) and np.allclose(full["t"], half["t"], atol=1e-9)
+    assert half["energy.ke"][-1] > 10 * full["energy.ke"][-1], (half["energy.ke"][-1], full["energy.ke"][-1])
+    ratio = scaled["energy.ke"][late] / full["energy.ke"][late]
+    assert np.all(np.abs(np.log(ratio)) < np.log(1.5)), ratio

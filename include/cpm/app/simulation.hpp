@@ -111,6 +111,7 @@ private:
   long long m_counts[3] = {0, 0, 0}; ///< fluid, wall, dummy at t = 0
   long long m_particle_steps = 0, m_segment_particle_steps = 0; ///< all segments / this one (throughput)
   long long m_wall_pushes_total = 0;
+  long long m_collisions_total[2] = {0, 0}; ///< fluid pairs, fluid-solid contacts (numerics.collision), summed over ranks
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
   long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0;
   long long m_migrated = 0; ///< particles moved between ranks in this segment (communication volume) ///< steps whose PPE changed size on some rank (no preconditioner reuse possible)

@@ -151,6 +151,12 @@ struct NumericsSpec {
   /// per-step hyperviscous damping of particle-scale velocity noise: u -= C l0^4 L(L(u)) each step
   /// with the CPM Laplacian L (docs/seawall.md section 7); dimensionless, 0: off
   double hyperviscosity = 0.0;
+  /// The step at which the per-step regularisations are given (s); 0: per step at any dt. Above
+  /// 0, the density weight, the hyperviscosity and shifting's cap (and its displacement with step
+  /// scaling; velocity scaling has dt in it already) scale with
+  /// dt / regularisation_dt every step, so that they act the same per second of flow at any dt
+  /// (a time-step study then measures the time integration, not the regularisation).
+  double regularisation_dt = 0.0;
   bool dry_wall_surface = true;      ///< fluid touching a dry wall particle counts as free surface
   int min_neighbors = 6;
   double rcond_min = 1.0e-6; ///< below: the 2nd-order stencil is rejected (fallback counted)

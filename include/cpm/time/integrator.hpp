@@ -34,6 +34,7 @@ struct StepContext {
   PetscInt penetrations_total = 0;
   PetscInt cfl_breaches = 0;
   PetscInt wall_pushes = 0;     ///< fluid put back to l0/2 from a wall line, this rank, since the start
+  long long collisions_fluid = 0, collisions_solid = 0; ///< fluid-fluid pairs / fluid-solid contacts that collided, this rank, since the start
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
@@ -136,7 +137,7 @@ private:
   ppe::WallRowMode wall_row_mode() const;
   void pressure_source(Real dt);
   void corrector(Real dt);
-  void collide();
+  void collide(StepContext &ctx);
   PetscErrorCode shift(Real dt);
   PetscErrorCode shift_displacements(Real dt);
   void respect_wall_cells(std::size_t i, Real *sx, Real *sy) const;
@@ -185,6 +186,7 @@ private:
   bool m_wendland = false;
   geometry::Wendland m_kernel; ///< the number density's and the shifting's kernel (h = r_d / 2)
   bool m_mid_step = false; ///< particles are at r*, m_x0/m_y0 hold r^k
+  Real m_reg_scale = 1;    ///< this step's factor on the per-step regularisations (numerics.regularisation_dt)
   // per-step scratch, kept to avoid allocation
   std::vector<std::uint8_t> m_active, m_want, m_keep;
   std::vector<Real> m_lu, m_lv; ///< CPM Laplacian of u, v (NaN where a particle has none), for the hyperviscosity
