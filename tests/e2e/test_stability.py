@@ -100,7 +100,7 @@ def test_regularisation_per_second_makes_still_water_independent_of_dt(tmp_path)
     """The still-water instability is the per-step regularisations' (docs/stability.md): at half
     the step they act twice as much per second, and the lattice is stirred sooner (54x the kinetic
     energy at 20 s here). With numerics.regularisation_dt they act per second instead, and half
-    the step repeats the full step's kinetic energy history (measured: to 2 digits)."""
+    the step repeats the full step's kinetic energy history (measured: within 8% from 5 s)."""
     base = {"resolution.l0": 0.05, "time.mode": "fixed", "time.end": 20, "output.snapshot_interval": 0, "output.timeseries_interval": 0.5}
     run_case("hydrostatic", tmp_path / "full", ranks=1, sets=base | {"time.dt": 5e-3})
     run_case("hydrostatic", tmp_path / "half", ranks=1, sets=base | {"time.dt": 2.5e-3})
