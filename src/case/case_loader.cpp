@@ -643,7 +643,7 @@ const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_
                                             "sparse_surface_density"};
 const std::vector<std::string> kShifting = {"enabled", "scaling", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kPacking = {"iterations", "tolerance", "volumes"};
-const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution"};
+const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution", "per_second"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every", "fields", "compression", "checkpoint_interval",
                                          "checkpoint_wall_interval"};
 const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin", "face", "fraction", "points", "x_min", "x_max"};
@@ -1394,6 +1394,7 @@ private:
       opt_bool(g, "enabled", &m.collision.enabled);
       opt_number(g, "distance_ratio", &m.collision.distance_ratio, Range::oo(0, 1));
       opt_number(g, "restitution", &m.collision.restitution, Range::cc(0, 1));
+      opt_bool(g, "per_second", &m.collision.per_second);
     }
     opt_enum(f, "on_penetration", &m.on_penetration, {"stop", "reflect"});
     opt_enum(f, "on_escape", &m.on_escape, {"remove", "stop"});
@@ -1986,6 +1987,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "    enabled: " << b2s(m.collision.enabled) << "\n";
     o << "    distance_ratio: " << num_text(m.collision.distance_ratio) << "\n";
     o << "    restitution: " << num_text(m.collision.restitution) << "\n";
+    o << "    per_second: " << b2s(m.collision.per_second) << "\n";
     o << "  on_penetration: " << ename(m.on_penetration, {"stop", "reflect"}) << "\n";
     o << "  on_escape: " << ename(m.on_escape, {"remove", "stop"}) << "\n";
     o << "  wall_row: " << ename(m.wall_row, {"laplacian", "extrapolation"}) << "\n";

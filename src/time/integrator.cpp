@@ -523,11 +523,14 @@ void Integrator::corrector(Real dt)
 void Integrator::collide(StepContext &ctx)
 {
   // Pairs closer than distance_ratio l0 that approach each other lose (1 + e) of their normal
-  // approach speed (shared equally between fluid particles; all of it against a wall). Impulses
+  // approach speed (shared equally between fluid particles; all of it against a wall), or, per
+  // second (regularisation_dt), that times min(1, dt / regularisation_dt). Impulses
   // are computed from the pre-collision velocities (Jacobi), so the result is independent of the
   // particle order and of the decomposition.
   ParticleStore &ps = particles;
-  const Real dc = m_prm.spec.collision.distance_ratio * m_prm.l0, dc2 = dc * dc, e = m_prm.spec.collision.restitution;
+  const casefile::CollisionSpec &cs = m_prm.spec.collision;
+  const Real dc = cs.distance_ratio * m_prm.l0, dc2 = dc * dc, e = cs.restitution;
+  const Real strength = (1.0 + e) * (cs.per_second ? std::min<Real>(1.0, m_reg_scale) : 1.0);
   m_du.assign(ps.n_owned, 0.0), m_dv.assign(ps.n_owned, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i)) continue;
@@ -540,7 +543,7 @@ void Integrator::collide(StepContext &ctx)
       if (vn <= 0) continue;
       const bool fluid_pair = is_fluid(ps, j);
       const Real share = fluid_pair ? 0.5 : 1.0;
-      m_du[i] -= share * (1.0 + e) * vn * nx, m_dv[i] -= share * (1.0 + e) * vn * ny;
+      m_du[i] -= share * strength * vn * nx, m_dv[i] -= share * strength * vn * ny;
       // each fluid pair is seen from both sides (on their owners' ranks): count it from one
       if (!fluid_pair) ++ctx.collisions_solid;
       else if (ps.gid[i] < ps.gid[j]) ++ctx.collisions_fluid;

@@ -11,6 +11,7 @@ import pytest
 
 from conftest import ENV, EXE, ROOT, run_case
 from cpmflume import load_run
+from cpmflume.seawall import windowed_peak
 from cpmflume.stability import verdict
 
 CASES = ROOT / "tests" / "e2e" / "cases"
@@ -98,7 +99,7 @@ def test_velocity_scaled_shifting_leaves_still_water_still(tmp_path):
 
 def test_regularisation_per_second_makes_still_water_independent_of_dt(tmp_path):
     """The still-water instability is the per-step regularisations' (docs/stability.md): at half
-    the step they act twice as much per second, and the lattice is stirred sooner (54x the kinetic
+    the step they act twice as much per second, and the lattice is stirred sooner (55x the kinetic
     energy at 20 s here). With numerics.regularisation_dt they act per second instead, and half
     the step repeats the full step's kinetic energy history (measured: within 8% from 5 s)."""
     base = {"resolution.l0": 0.05, "time.mode": "fixed", "time.end": 20, "output.snapshot_interval": 0, "output.timeseries_interval": 0.5}
@@ -112,3 +113,26 @@ def test_regularisation_per_second_makes_still_water_independent_of_dt(tmp_path)
     assert half["energy.ke"][-1] > 10 * full["energy.ke"][-1], (half["energy.ke"][-1], full["energy.ke"][-1])
     ratio = scaled["energy.ke"][late] / full["energy.ke"][late]
     assert np.all(np.abs(np.log(ratio)) < np.log(1.5)), ratio
+
+
+def test_collisions_per_second_make_the_generated_wave_independent_of_dt(tmp_path):
+    """The same fluid pairs collide every step whatever the step (about 40 a step here), so a
+    per-step collision impulse dissipates twice as much per second at half the step, and the
+    paddle's wave comes out lower (docs/accuracy-vs-cost.md 2.2; measured 1.6% at 1 m from 2e-3
+    to 1e-3). With numerics.regularisation_dt the impulse is scaled by dt / regularisation_dt, and
+    half the step repeats the full step's crest (measured 0.3%)."""
+    case = str(CASES / "paddle_short.yaml")
+    runs = {"full": {"time.dt": 2e-3}, "half": {"time.dt": 1e-3}, "half_per_second": {"time.dt": 1e-3, "numerics.regularisation_dt": 2e-3}}
+    crest = {}
+    for name, sets in runs.items():
+        run_case(case, tmp_path / name, ranks=1, sets=sets)
+        run = load_run(str(tmp_path / name))
+        s = run.summary
+        assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0, s
+        assert s["collisions"]["fluid_pairs"] > 30 * s["steps"], s["collisions"]  # the mechanism is at work
+        crest[name] = windowed_peak(run.series["t"], run.series["x1.eta"], 0.1)
+    assert 0.055 < crest["full"] < 0.0638, crest  # below the paddle's H0, by the generation's loss
+    per_step = crest["half"] / crest["full"] - 1
+    per_second = crest["half_per_second"] / crest["full"] - 1
+    assert per_step < -0.01, crest
+    assert abs(per_second) < 0.005, crest

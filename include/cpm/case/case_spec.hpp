@@ -137,6 +137,11 @@ struct CollisionSpec {
   bool enabled = true;
   double distance_ratio = 0.8; ///< pairs closer than this x l0 collide
   double restitution = 0.2;
+  /// With numerics.regularisation_dt > 0, each impulse is multiplied by min(1, dt / regularisation_dt):
+  /// the same pairs collide every step, so a per-step impulse would double its dissipation per
+  /// second each time dt halves (docs/accuracy-vs-cost.md 2.2). Capped at 1: a longer step than the
+  /// reference never reverses an approach by more than (1 + e).
+  bool per_second = true;
 };
 
 struct NumericsSpec {
@@ -154,7 +159,8 @@ struct NumericsSpec {
   /// The step at which the per-step regularisations are given (s); 0: per step at any dt. Above
   /// 0, the density weight, the hyperviscosity and shifting's cap (and its displacement with step
   /// scaling; velocity scaling has dt in it already) scale with
-  /// dt / regularisation_dt every step, so that they act the same per second of flow at any dt
+  /// dt / regularisation_dt every step, and so does the collision impulse (capped, see
+  /// CollisionSpec::per_second), so that they act the same per second of flow at any dt
   /// (a time-step study then measures the time integration, not the regularisation).
   double regularisation_dt = 0.0;
   bool dry_wall_surface = true;      ///< fluid touching a dry wall particle counts as free surface

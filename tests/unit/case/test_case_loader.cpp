@@ -59,11 +59,12 @@ numerics:
   density_weight: 0.3
   artificial_viscosity: 1.0e-5
   hyperviscosity: 2.5e-3
+  regularisation_dt: 2.5e-4
   dry_wall_surface: false
   min_neighbors: 12
   rcond_min: 1.0e-4
   shifting: {enabled: false, coefficient: 0.1, max_fraction: 0.25, surface_tangential: false}
-  collision: {enabled: false, distance_ratio: 0.5, restitution: 0.7}
+  collision: {enabled: false, distance_ratio: 0.5, restitution: 0.7, per_second: false}
   on_penetration: reflect
 probes:
   - {name: front_r, type: front, direction: -x, origin: 4}
@@ -147,6 +148,7 @@ void expect_same(const CaseSpec &a, const CaseSpec &b) {
   EXPECT_EQ(m.density_weight, n.density_weight);
   EXPECT_EQ(m.artificial_viscosity, n.artificial_viscosity);
   EXPECT_EQ(m.hyperviscosity, n.hyperviscosity);
+  EXPECT_EQ(m.regularisation_dt, n.regularisation_dt);
   EXPECT_EQ(m.dry_wall_surface, n.dry_wall_surface);
   EXPECT_EQ(m.min_neighbors, n.min_neighbors);
   EXPECT_EQ(m.rcond_min, n.rcond_min);
@@ -157,6 +159,7 @@ void expect_same(const CaseSpec &a, const CaseSpec &b) {
   EXPECT_EQ(m.collision.enabled, n.collision.enabled);
   EXPECT_EQ(m.collision.distance_ratio, n.collision.distance_ratio);
   EXPECT_EQ(m.collision.restitution, n.collision.restitution);
+  EXPECT_EQ(m.collision.per_second, n.collision.per_second);
   EXPECT_EQ(m.on_penetration, n.on_penetration);
   ASSERT_EQ(a.probes.size(), b.probes.size());
   for (std::size_t i = 0; i < a.probes.size(); ++i) {
@@ -259,6 +262,8 @@ TEST(CaseLoader, RichCaseLoads) {
   const CaseSpec &s = r.spec;
   EXPECT_EQ(s.name, "rich.case-1");
   EXPECT_EQ(s.description, "two regions \"quoted\"\nsecond line");
+  EXPECT_EQ(s.numerics.regularisation_dt, 2.5e-4);
+  EXPECT_FALSE(s.numerics.collision.per_second);
   EXPECT_EQ(s.geometry.walls[1].fluid_side, WallSpec::Side::right);
   EXPECT_EQ(s.geometry.walls[2].points.size(), 4u); // closed polyline is allowed
   EXPECT_EQ(s.geometry.fluid[0].wave_amplitude, -0.05);
@@ -713,7 +718,7 @@ TEST(CaseLoader, RoundTripRich) {
 TEST(CaseLoader, ResolvedYamlListsEveryKey) {
   const LoadResult a = load(kBase);
   ASSERT_TRUE(a.ok);
-  for (const char *key : {"description:", "cfl_max:", "on_cfl_breach:", "wet_sector_shrink_deg:", "surface_tangential:", "restitution:",
+  for (const char *key : {"description:", "cfl_max:", "on_cfl_breach:", "wet_sector_shrink_deg:", "surface_tangential:", "restitution:", "per_second:",
                           "on_penetration:", "timeseries_interval:", "monitor_every:", "fluid_side:", "wave:", "petsc:"})
     EXPECT_NE(a.resolved_yaml.find(key), std::string::npos) << key;
 }
