@@ -91,6 +91,13 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
   PetscCall(PetscOptionsReal("-cpm_jump_ratio", "report fluid velocity changes within one stage of a step above this many times the fastest fluid speed (0: off)",
                              "Simulation::run", m_jump_ratio, &m_jump_ratio, &m_jump_ratio_set));
+  PetscCall(PetscOptionsInt("-cpm_study_projections", "study: projections per step, the corrected velocity projected again N - 1 times (1: the method)",
+                            "Integrator::project_again", m_study_projections, &m_study_projections, nullptr));
+  const char *const relax_modes[] = {"off", "everywhere", "interior"};
+  PetscCall(PetscOptionsEList("-cpm_study_divergence_per_second",
+                              "study: the divergence u^n carries in projected at the rate 1 / numerics.regularisation_dt, not fully every step, at every PPE row or "
+                              "only where the density term acts",
+                              "Integrator::pressure_source", relax_modes, 3, relax_modes[m_study_divergence_per_second], &m_study_divergence_per_second, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -156,6 +163,15 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                              m_spec.source_file.c_str(), m_spec.wave.calibration.gauge.c_str()));
       PetscFunctionReturn(PETSC_SUCCESS);
     }
+  }
+  const char *study_error = m_study_projections < 1 ? "-cpm_study_projections must be >= 1 (projections per step)"
+                            : m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle
+                                ? "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)"
+                            : m_study_divergence_per_second && !(m_spec.numerics.regularisation_dt > 0) ? "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0"
+                                                                                                        : nullptr;
+  if (study_error) {
+    PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s; nothing was run\n", study_error));
+    PetscFunctionReturn(PETSC_SUCCESS);
   }
   // the case's petsc: block sits below the command line and PETSC_OPTIONS: set only what is unset
   for (const auto &[key, value] : m_spec.petsc_options) {
@@ -237,6 +253,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   PetscCallMPI(MPI_Barrier(m_comm));
   m_integ.inject_nan_at_step(m_nan_step);
   m_integ.set_jump_ratio(m_jump_ratio);
+  m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
   else PetscCall(restore_particles());
@@ -830,6 +847,8 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
   js << "  \"collisions\": {\"fluid_pairs\": " << m_collisions_total[0] << ", \"fluid_solid\": " << m_collisions_total[1] << "},\n";
   js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
+  if (m_ctx.reprojection_change > 0) // only with the study instrument -cpm_study_projections
+    js << "  \"study_reprojection_change\": " << num(m_ctx.reprojection_change / std::max<PetscInt>(1, m_ctx.step)) << ",\n";
   {
     const double n = std::max(1.0, (double)m_ctx.step);
     js << "  \"balance\": {\"interval\": " << m_spec.balance.interval << ", \"threshold\": " << num(m_spec.balance.threshold) << ", \"rebalances\": " << m_ctx.rebalances

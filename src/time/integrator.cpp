@@ -439,6 +439,17 @@ Real Integrator::number_density_at_row(std::size_t i, bool *truncated) const
   return m_sum_at_rows[i];
 }
 
+Real Integrator::divergence_of(const std::vector<Real> &u, const std::vector<Real> &v, std::size_t i) const
+{
+  Real div = 0;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+    if (!m_active[k]) continue;
+    const std::size_t j = m_nl[k];
+    div += m_st.gx[k] * (u[j] - u[i]) + m_st.gy[k] * (v[j] - v[i]);
+  }
+  return div;
+}
+
 void Integrator::pressure_source(Real dt)
 {
   ParticleStore &ps = particles;
@@ -450,31 +461,35 @@ void Integrator::pressure_source(Real dt)
   // positions r*), -1 where none was
   if (m_track_density) m_density.assign(ps.n_owned, -1.0);
   const Real dt2 = dt * dt;
+  // study: the divergence u^n carries in from the last step's projection is projected again at
+  // the rate 1 / regularisation_dt instead of fully every step
+  const Real keep_old = m_divergence_relax != DivergenceRelax::off ? 1 - std::min<Real>(1, m_reg_scale) : 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0) continue;
-    Real div = 0;
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-      if (!m_active[k]) continue;
-      const std::size_t j = m_nl[k];
-      div += m_st.gx[k] * (m_us[j] - m_us[i]) + m_st.gy[k] * (m_vs[j] - m_vs[i]);
-    }
-    Real s = 0;
-    if (src != Source::density) s = div / dt;
+    bool truncated = false;
+    Real ratio = 1;
     if (src != Source::divergence) {
       // number density at the predicted positions (the particles are at r* during the solve)
-      bool truncated;
-      const Real n = number_density_at_row(i, &truncated), ratio = n / m_prm.n0;
+      const Real n = number_density_at_row(i, &truncated);
+      ratio = n / m_prm.n0;
       if (m_track_density && is_fluid(ps, i)) m_density[i] = m_prm.rho * n / m_prm.n0;
-      if (src == Source::density) {
-        s = (1.0 - ratio) / dt2;
-        m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
-      } else if (!truncated) {
-        // Next to the free surface the sum is truncated by the missing air: no density term there.
-        // Per step (1/dt^2), as in the Khayyer-Gotoh family: it damps the per-step growth of
-        // the approximate projection, which a relaxation over a fixed time does not (at
-        // dt = 1e-3 the sloshing tank grew noisy either way; docs/validation.md).
-        s += m_prm.spec.density_weight * m_reg_scale * (1.0 - ratio) / dt2;
-      }
+    }
+    const Real keep = m_divergence_relax == DivergenceRelax::everywhere || (m_divergence_relax == DivergenceRelax::interior && !truncated) ? keep_old : 0;
+    Real div = divergence_of(m_us, m_vs, i);
+    if (keep > 0) div -= keep * divergence_of(ps.u, ps.v, i);
+    Real s = 0;
+    if (src != Source::density) s = div / dt;
+    if (src == Source::density) {
+      s = (1.0 - ratio) / dt2;
+      m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
+    } else if (src != Source::divergence && !truncated) {
+      // Next to the free surface the sum is truncated by the missing air: no density term there.
+      // Per step (1/dt^2), as in the Khayyer-Gotoh family: it damps the per-step growth of
+      // the approximate projection, which a relaxation over a fixed time does not (at
+      // dt = 1e-3 the sloshing tank grew noisy either way; docs/validation.md).
+      // (with the old divergence kept, its density share persists too: only the fraction
+      // 1 - keep of the term is new this step)
+      s += m_prm.spec.density_weight * m_reg_scale * (1.0 - keep) * (1.0 - ratio) / dt2;
     }
     m_src[i] = s;
   }
@@ -518,6 +533,52 @@ void Integrator::corrector(Real dt)
     ps.u[i] = m_us[i] - dt * px / m_prm.rho;
     ps.v[i] = m_vs[i] - dt * py / m_prm.rho;
   }
+}
+
+PetscErrorCode Integrator::project_again(StepContext &ctx)
+{
+  // The CPM Laplacian is not the product of the CPM divergence and gradient, so I - G L^-1 D is
+  // not a projection: the corrected velocity keeps a divergence, and applying it again changes
+  // the velocity once more. If that operator grew particle-scale noise, a step repeated with it
+  // would behave like a smaller step. Homogeneous boundary data (no gravity: the body force was
+  // projected by the first solve; fixed walls at rest). The source aims at the divergence the
+  // first solve aimed at: the density term's share of it stays, the divergence is the new one's.
+  ParticleStore &ps = particles;
+  const Real dt = ctx.dt;
+  PetscFunctionBeginUser;
+  PetscCall(m_halo.update({&ps.u, &ps.v}));
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0) continue;
+    m_src[i] += (divergence_of(ps.u, ps.v, i) - divergence_of(m_us, m_vs, i)) / dt;
+  }
+  const std::size_t n = ps.size();
+  m_us.assign(ps.u.begin(), ps.u.begin() + n), m_vs.assign(ps.v.begin(), ps.v.begin() + n);
+  m_p_main.assign(ps.p.begin(), ps.p.begin() + ps.n_owned);
+  std::fill(ps.p.begin(), ps.p.begin() + ps.n_owned, Real(0)); // the increment starts from 0
+  PetscCall(m_ppe.assemble(ps, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, 0.0, 0.0, wall_row_mode()));
+  ppe::SolveStats stats;
+  PetscCall(m_ppe.solve(ps, &stats));
+  PetscCheck(stats.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED, "repeated projection failed at step %" PetscInt_FMT ": KSP reason %s", ctx.step,
+             KSPConvergedReasons[stats.reason]);
+  // the clamp acts on the pressure that moves the fluid, the sum of the two
+  if (m_prm.spec.clamp_negative_pressure)
+    for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = std::max(ps.p[i] + m_p_main[i], Real(0)) - m_p_main[i];
+  PetscCall(m_halo.update({&ps.p}));
+  m_walls.dummy_pressure(ps, m_prm.rho, 0.0, 0.0);
+  m_du.assign(ps.u.begin(), ps.u.begin() + ps.n_owned), m_dv.assign(ps.v.begin(), ps.v.begin() + ps.n_owned);
+  corrector(dt);
+  Real sums[2] = {0, 0}, global[2];
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    sums[0] += (ps.u[i] - m_du[i]) * (ps.u[i] - m_du[i]) + (ps.v[i] - m_dv[i]) * (ps.v[i] - m_dv[i]);
+    sums[1] += m_du[i] * m_du[i] + m_dv[i] * m_dv[i];
+  }
+  PetscCallMPI(MPI_Allreduce(sums, global, 2, MPIU_REAL, MPI_SUM, m_comm));
+  if (global[1] > 0) ctx.reprojection_change += std::sqrt(global[0] / global[1]);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] += m_p_main[i];
+  PetscCall(m_halo.update({&ps.p}));
+  m_walls.dummy_pressure(ps, m_prm.rho, m_prm.gx, m_prm.gy);
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 void Integrator::collide(StepContext &ctx)
@@ -778,6 +839,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   m_jumps.check(Stage::viscous, ps, m_u0, m_v0, m_us, m_vs);
   m_jumps.check(Stage::pressure, ps, m_us, m_vs, ps.u, ps.v);
   PetscCall(PetscLogEventEnd(events::corrector, 0, 0, 0, 0));
+  for (PetscInt q = 1; q < m_projections; ++q) PetscCall(project_again(ctx));
 
   PetscCall(PetscLogEventBegin(events::regularise, 0, 0, 0, 0));
   if (m_prm.spec.collision.enabled) {

@@ -139,6 +139,8 @@ private:
   PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   PetscReal m_jump_ratio = 3; ///< the velocity-jump monitor (time/velocity_jumps.hpp)
   PetscBool m_jump_ratio_set = PETSC_FALSE;
+  PetscInt m_study_projections = 1;                  ///< -cpm_study_projections (Integrator::set_study)
+  PetscInt m_study_divergence_per_second = 0; ///< -cpm_study_divergence_per_second: off, everywhere, interior
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
   time::StepContext m_good_ctx;

@@ -43,6 +43,9 @@ struct StepContext {
   Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
   PetscInt velocity_jumps = 0;  ///< fluid particle-stages over the velocity-jump monitor's limit since the start (global)
+  /// -cpm_study_projections N > 1: the rms fluid velocity change of each repeated projection
+  /// relative to the rms fluid speed, summed since the start (divide by steps); 0 otherwise
+  Real reprojection_change = 0;
 };
 
 /// What the packing of the fill did (numerics.packing; src/time/packing.cpp).
@@ -110,6 +113,12 @@ public:
   /// Testing: at this step, rank 0's first fluid particle gets a NaN pressure right after the
   /// solve, so the fault path (detection, collective stop, crash outputs) can be provoked.
   void inject_nan_at_step(PetscInt step) { m_nan_step = step; }
+  /// Study instruments of the projection (docs/validation.md section 5; Simulation checks them):
+  /// projections per step (1 is the method), and the divergence u^n carries in projected at the
+  /// rate 1 / numerics.regularisation_dt instead of fully every step: at every PPE row, or only
+  /// where the density term acts (its kernel sum whole, away from the free surface).
+  enum class DivergenceRelax { off, everywhere, interior };
+  void set_study(PetscInt projections, DivergenceRelax relax) { m_projections = projections, m_divergence_relax = relax; }
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
   void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
   Real jump_ratio() const { return m_jumps.ratio(); }
@@ -137,6 +146,11 @@ private:
   ppe::WallRowMode wall_row_mode() const;
   void pressure_source(Real dt);
   void corrector(Real dt);
+  /// the CPM divergence of (u, v) at owned particle i over the active stencil entries
+  Real divergence_of(const std::vector<Real> &u, const std::vector<Real> &v, std::size_t i) const;
+  /// Study instrument (-cpm_study_projections): project the corrected velocity once more with
+  /// the same operators, homogeneous boundary data and the first solve's divergence target.
+  PetscErrorCode project_again(StepContext &ctx);
   void collide(StepContext &ctx);
   PetscErrorCode shift(Real dt);
   PetscErrorCode shift_displacements(Real dt);
@@ -199,6 +213,9 @@ private:
   std::vector<Real> m_weight; ///< slab cost weight per owned particle (balance checks)
   bool m_density_current = false, m_track_density = false;
   PetscInt m_nan_step = -1;
+  PetscInt m_projections = 1; ///< projections per step (-cpm_study_projections; 1 is the method)
+  std::vector<Real> m_p_main;
+  DivergenceRelax m_divergence_relax = DivergenceRelax::off; ///< -cpm_study_divergence_per_second
   VelocityJumps m_jumps;
 };
 

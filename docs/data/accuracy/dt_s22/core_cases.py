@@ -15,8 +15,6 @@ from cpmflume.validation import dam_break_front, hydrostatic_error, period_from_
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))))
 EXE = os.path.join(ROOT, "build", "cpm_petsc")
-OUT, RANKS = sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 1
-EXTRA = dict(a.split("=", 1) for a in sys.argv[3:])
 H, G = 0.5, 9.81
 CASES = {  # the test suite's short versions (tests/e2e/test_hydrostatic.py, test_dam_break.py, test_sloshing.py)
     "jitter": ("hydrostatic", 4e-3, {"resolution.l0": 0.02, "resolution.jitter": 0.1, "time.end": 50 * math.sqrt(H / G),
@@ -26,12 +24,14 @@ CASES = {  # the test suite's short versions (tests/e2e/test_hydrostatic.py, tes
 }
 
 
-def run(case, sets, out):
+def run(case, sets, out, ranks=1, options=()):
+    """Runs cases/<case>.yaml with the -set overrides `sets` and the PETSc `options` into out, unless done."""
     if os.path.exists(os.path.join(out, "summary.json")):
         return load_run(out)
-    cmd = ["mpirun", "-n", str(RANKS), EXE, "-case", os.path.join(ROOT, "cases", case + ".yaml"), "-out", out, "-set", "output.monitor_every=0"]
+    cmd = ["mpirun", "-n", str(ranks), EXE, "-case", os.path.join(ROOT, "cases", case + ".yaml"), "-out", out, "-set", "output.monitor_every=0"]
     for k, v in sets.items():
         cmd += ["-set", f"{k}={v}"]
+    cmd += list(options)
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "stdout.log"), "w") as log:
         subprocess.run(cmd, check=True, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
@@ -55,11 +55,16 @@ def report(name, r):
     else:
         p = period_from_energy(r)
         th = sloshing_theory(1.0, 0.5)
-        print(head, f"| period {p['period']:.4f} s ({(p['period'] - th) / th:+.2%}) decay/period {p['decay_per_period']:+.4f}")
+        t, ke = r.series["t"], r.series["energy.ke"]
+        print(head, f"| period {p['period']:.4f} s ({(p['period'] - th) / th:+.2%}) decay/period {p['decay_per_period']:+.4f}"
+              f" noise floor {ke[t > 2.5].min():.4f} J/m")
 
 
-for name, (case, dt, sets) in CASES.items():
-    for tag, extra in (("dt", {"time.dt": dt}), ("half", {"time.dt": dt / 2}), ("half_per_second", {"time.dt": dt / 2, "numerics.regularisation_dt": dt})):
-        suffix = "".join(f"_{k.split('.')[-1]}{v}" for k, v in EXTRA.items())  # so that other overrides never reuse a run
-        d = os.path.join(OUT, f"{name}_{tag}_np{RANKS}{suffix}")
-        report(os.path.basename(d), run(case, sets | extra | EXTRA, d))
+if __name__ == "__main__":
+    OUT, RANKS = sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 1
+    EXTRA = dict(a.split("=", 1) for a in sys.argv[3:])
+    for name, (case, dt, sets) in CASES.items():
+        for tag, extra in (("dt", {"time.dt": dt}), ("half", {"time.dt": dt / 2}), ("half_per_second", {"time.dt": dt / 2, "numerics.regularisation_dt": dt})):
+            suffix = "".join(f"_{k.split('.')[-1]}{v}" for k, v in EXTRA.items())  # so that other overrides never reuse a run
+            d = os.path.join(OUT, f"{name}_{tag}_np{RANKS}{suffix}")
+            report(os.path.basename(d), run(case, sets | extra | EXTRA, d, RANKS))
