@@ -173,28 +173,40 @@ def _allowed_cpus(pid: int) -> set:
 def test_parallel_runs_are_not_pinned_to_one_core(tmp_path):
     """Each mpirun binds its rank 0 to core 0, so two runs side by side shared one core (found in
     session 5: each at 50%). The runner must switch binding off itself, whatever the caller's env."""
-    spec = spill_sweep(tmp_path, "pin", "time.end: 3.0, output.snapshot_interval: 0, resolution.l0: 0.03",
+    spec = spill_sweep(tmp_path, "pin", "time.end: 6.0, output.snapshot_interval: 0, resolution.l0: 0.03",
                        "    - {name: a, numerics.shifting.coefficient: 0.01}\n    - {name: b, numerics.shifting.coefficient: 0.02}\n")
     out = tmp_path / "o"
     env = {k: v for k, v in PYENV.items() if k != "OMPI_MCA_hwloc_base_binding_policy"}
     proc = subprocess.Popen([PY, "-m", "cpmflume", "sweep", "run", str(spec), "--out", str(out), "--parallel", "2"],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # every reading of each run's allowed cpus, with its time since the run was first seen. At
+    # start-up MPI_Init's hardware discovery (hwloc's x86 backend binds the process to each cpu
+    # in turn to read its CPUID, then restores the set) pins it for a moment: [0] from 0.05 to
+    # 0.21 s in session 23, which made this test fail now and then. The runs are judged from
+    # 0.5 s on.
     seen = {}
     deadline = time.time() + 120
-    while proc.poll() is None and time.time() < deadline and len(seen) < 2:
+    both = None
+    while proc.poll() is None and time.time() < deadline and (both is None or time.time() < both + 1.5):
         for cmd in Path("/proc").glob("[0-9]*/cmdline"):
             try:
                 argv = cmd.read_bytes().split(b"\0")
                 if argv and argv[0].endswith(b"cpm_petsc") and str(out).encode() in b" ".join(argv):
-                    seen[int(cmd.parent.name)] = _allowed_cpus(int(cmd.parent.name))
+                    pid = int(cmd.parent.name)
+                    first = seen.setdefault(pid, [time.time(), []])[0]
+                    seen[pid][1].append((round(time.time() - first, 2), sorted(_allowed_cpus(pid))))
             except (OSError, ValueError):
                 pass
+        if both is None and len(seen) == 2:
+            both = time.time()
         time.sleep(0.05)
     log, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0, log
     assert len(seen) == 2, "did not catch both runs running: %s" % seen
-    for pid, cpus in seen.items():
-        assert len(cpus) > 1, "run %d is pinned to cpu(s) %s" % (pid, sorted(cpus))
+    for pid, (_, readings) in seen.items():
+        settled = [cpus for t, cpus in readings if t >= 0.5]
+        assert len(settled) >= 3, "run %d: too few readings 0.5 s after it started: %s" % (pid, readings)
+        assert all(len(cpus) > 1 for cpus in settled), "run %d is pinned: %s" % (pid, readings)
 
 
 # ------------------------------------------------------------------------------------------------
