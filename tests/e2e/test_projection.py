@@ -48,9 +48,9 @@ def test_a_second_projection_per_step_does_what_half_the_step_does(once_and_twic
 def test_divergence_per_second_keeps_the_pressure_error_at_half_the_step(tmp_path_factory, exe):
     """Projecting the divergence u^n carries in at the rate 1 / regularisation_dt (the case's step)
     instead of fully every step: at half the step the median pressure error is 0.72% (1.23%
-    without it, 0.56% at the case's step), within the suite's 1%. The surface level drifts more
-    (0.09 l0 here, 0.28 l0 at a quarter of the step), within the suite's 0.2 l0 at half the step
-    (docs/validation.md section 5)."""
+    without it, 0.56% at the case's step; 0.57-0.74% against 1.00-1.28% over jitter seeds 1-4),
+    within the suite's 1%. The surface level drifts more (0.09 l0 here, 0.28 l0 at a quarter of
+    the step, 0.25 l0 on 2 ranks), within the suite's 0.2 l0 here (docs/validation.md section 5)."""
     _, err, drift = tank(tmp_path_factory, "div_per_second", {"time.dt": DT / 2, "numerics.regularisation_dt": DT}, ["-cpm_study_divergence_per_second", "everywhere"])
     assert err < 0.01, err
     assert drift < 0.2, drift
