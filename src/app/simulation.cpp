@@ -168,7 +168,11 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                             : m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle
                                 ? "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)"
                             : m_study_divergence_per_second && !(m_spec.numerics.regularisation_dt > 0) ? "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0"
-                                                                                                        : nullptr;
+                            : (m_study_projections > 1 || m_study_divergence_per_second) && m_spec.numerics.source == casefile::NumericsSpec::Source::density
+                                ? "the -cpm_study_ options need a divergence in the PPE source (numerics.source: mixed or divergence, not density)"
+                            : m_study_divergence_per_second == 2 && m_spec.numerics.source == casefile::NumericsSpec::Source::divergence
+                                ? "-cpm_study_divergence_per_second interior needs the density term (numerics.source: mixed): it acts where that term's sum is whole"
+                                : nullptr;
   if (study_error) {
     PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s; nothing was run\n", study_error));
     PetscFunctionReturn(PETSC_SUCCESS);
@@ -847,8 +851,8 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
   js << "  \"collisions\": {\"fluid_pairs\": " << m_collisions_total[0] << ", \"fluid_solid\": " << m_collisions_total[1] << "},\n";
   js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
-  if (m_ctx.reprojection_change > 0) // only with the study instrument -cpm_study_projections
-    js << "  \"study_reprojection_change\": " << num(m_ctx.reprojection_change / std::max<PetscInt>(1, m_ctx.step)) << ",\n";
+  if (m_ctx.reprojection_change > 0) // only with the study instrument -cpm_study_projections; not checkpointed, so over this segment
+    js << "  \"study_reprojection_change\": " << num(m_ctx.reprojection_change / std::max<PetscInt>(1, m_ctx.step - m_step_segment_start)) << ",\n";
   {
     const double n = std::max(1.0, (double)m_ctx.step);
     js << "  \"balance\": {\"interval\": " << m_spec.balance.interval << ", \"threshold\": " << num(m_spec.balance.threshold) << ", \"rebalances\": " << m_ctx.rebalances
