@@ -74,6 +74,22 @@ void install_signal_handlers()
   for (int sig : {SIGTERM, SIGINT, SIGUSR1}) sigaction(sig, &sa, nullptr);
 }
 
+const char *Simulation::study_option_error() const
+{
+  using Source = casefile::NumericsSpec::Source;
+  const Source src = m_spec.numerics.source;
+  const bool relax = m_study_divergence_per_second != 0;
+  if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
+  if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
+    return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
+  if (relax && !(m_spec.numerics.regularisation_dt > 0)) return "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0";
+  if ((m_study_projections > 1 || relax) && src == Source::density)
+    return "the -cpm_study_ options need a divergence in the PPE source (numerics.source: mixed or divergence, not density)";
+  if (m_study_divergence_per_second == 2 && src == Source::divergence)
+    return "-cpm_study_divergence_per_second interior needs the density term (numerics.source: mixed): it acts where that term's sum is whole";
+  return nullptr;
+}
+
 PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
 {
   char case_path[PETSC_MAX_PATH_LEN] = "", out_dir[PETSC_MAX_PATH_LEN] = "";
@@ -164,15 +180,7 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
       PetscFunctionReturn(PETSC_SUCCESS);
     }
   }
-  const char *study_error = m_study_projections < 1 ? "-cpm_study_projections must be >= 1 (projections per step)"
-                            : m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle
-                                ? "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)"
-                            : m_study_divergence_per_second && !(m_spec.numerics.regularisation_dt > 0) ? "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0"
-                            : (m_study_projections > 1 || m_study_divergence_per_second) && m_spec.numerics.source == casefile::NumericsSpec::Source::density
-                                ? "the -cpm_study_ options need a divergence in the PPE source (numerics.source: mixed or divergence, not density)"
-                            : m_study_divergence_per_second == 2 && m_spec.numerics.source == casefile::NumericsSpec::Source::divergence
-                                ? "-cpm_study_divergence_per_second interior needs the density term (numerics.source: mixed): it acts where that term's sum is whole"
-                                : nullptr;
+  const char *study_error = study_option_error();
   if (study_error) {
     PetscCall(PetscFPrintf(m_comm, PETSC_STDERR, "cpm_petsc: error: %s; nothing was run\n", study_error));
     PetscFunctionReturn(PETSC_SUCCESS);

@@ -474,15 +474,16 @@ void Integrator::pressure_source(Real dt)
       ratio = n / m_prm.n0;
       if (m_track_density && is_fluid(ps, i)) m_density[i] = m_prm.rho * n / m_prm.n0;
     }
+    if (src == Source::density) {
+      m_src[i] = (1.0 - ratio) / dt2;
+      m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
+      continue;
+    }
     const Real keep = m_divergence_relax == DivergenceRelax::everywhere || (m_divergence_relax == DivergenceRelax::interior && !truncated) ? keep_old : 0;
     Real div = divergence_of(m_us, m_vs, i);
     if (keep > 0) div -= keep * divergence_of(ps.u, ps.v, i);
-    Real s = 0;
-    if (src != Source::density) s = div / dt;
-    if (src == Source::density) {
-      s = (1.0 - ratio) / dt2;
-      m_inv_rho[i] = 1.0 / (m_prm.rho * ratio);
-    } else if (src != Source::divergence && !truncated) {
+    Real s = div / dt;
+    if (src == Source::mixed && !truncated) {
       // Next to the free surface the sum is truncated by the missing air: no density term there.
       // Per step (1/dt^2), as in the Khayyer-Gotoh family: it damps the per-step growth of
       // the approximate projection, which a relaxation over a fixed time does not (at

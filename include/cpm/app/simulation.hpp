@@ -76,6 +76,8 @@ public:
 
 private:
   PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
+  /// the -cpm_study_ options' misuse with this case, or nullptr
+  const char *study_option_error() const;
   PetscErrorCode create_particles();
   PetscErrorCode lock_output(bool *locked);
   PetscErrorCode restore_particles();
