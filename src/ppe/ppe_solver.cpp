@@ -32,39 +32,54 @@ std::size_t sort_and_merge(RowEntry *e, std::size_t n) noexcept
   return m;
 }
 
-/// Appends one row (sorted, merged) to a split CSR: columns in [lo, hi) to the local block
-/// (renumbered from 0), the others to the off-process block. Entries with |a| < cut, other
-/// than the diagonal at column `self`, are lumped into the diagonal instead (cut 0: none are).
-void append_block_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, PetscScalar cut, std::vector<PetscInt> &di, std::vector<PetscInt> &dj,
-                      std::vector<PetscScalar> &da, std::vector<PetscInt> &oi, std::vector<PetscInt> &oj, std::vector<PetscScalar> &oa, PetscInt self = -1)
+/// Appends one row (sorted, merged) to the PPE matrix's split CSR a and, when p is given, to its
+/// sparsified preconditioning matrix's, in one pass: columns in [lo, hi) go to the local blocks
+/// (renumbered from 0), the others to the off-process blocks, each in column order. In p,
+/// off-diagonals with |value| < cut are lumped into the diagonal at column self, summed in the
+/// order local entries first, then the off-process ones (a second pass, only in the rows at a
+/// slab edge that drop any).
+void append_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, SplitCsr &a, SplitCsr *p, PetscScalar cut, PetscInt self)
 {
-  assert(cut == 0 || self >= 0); // lumping needs the diagonal to take the sum
+  assert(!p || self >= 0); // lumping needs the diagonal to take the sum
   std::size_t diag_at = SIZE_MAX;
   PetscScalar lumped = 0;
-  // local entries first, then the off-process ones, each in column order (the lumped sum in
-  // that order too)
+  bool off_dropped = false;
   for (std::size_t q = 0; q < n; ++q) {
-    if (e[q].col < lo || e[q].col >= hi) continue;
-    if (e[q].col == self) diag_at = da.size();
-    else if (std::fabs(e[q].val) < cut) {
-      lumped += e[q].val;
+    const PetscInt col = e[q].col;
+    const PetscScalar v = e[q].val;
+    const bool local = col >= lo && col < hi;
+    if (local) a.dj.push_back(col - lo), a.da.push_back(v);
+    else a.oj.push_back(col), a.oa.push_back(v);
+    if (!p) continue;
+    if (col == self) {
+      diag_at = p->da.size();
+    } else if (std::fabs(v) < cut) {
+      if (local) lumped += v;
+      off_dropped = off_dropped || !local;
       continue;
     }
-    dj.push_back(e[q].col - lo), da.push_back(e[q].val);
+    if (local) p->dj.push_back(col - lo), p->da.push_back(v);
+    else p->oj.push_back(col), p->oa.push_back(v);
   }
-  for (std::size_t q = 0; q < n; ++q) {
-    if (e[q].col >= lo && e[q].col < hi) continue;
-    if (std::fabs(e[q].val) < cut) {
-      lumped += e[q].val;
-      continue;
-    }
-    oj.push_back(e[q].col), oa.push_back(e[q].val);
-  }
-  if (self >= 0) {
-    assert(diag_at != SIZE_MAX); // every row has its diagonal
-    da[diag_at] += lumped;
-  }
-  di.push_back((PetscInt)dj.size()), oi.push_back((PetscInt)oj.size());
+  a.di.push_back((PetscInt)a.dj.size()), a.oi.push_back((PetscInt)a.oj.size());
+  if (!p) return;
+  for (std::size_t q = 0; q < n && off_dropped; ++q)
+    if ((e[q].col < lo || e[q].col >= hi) && std::fabs(e[q].val) < cut) lumped += e[q].val;
+  assert(diag_at != SIZE_MAX); // every row has its diagonal
+  p->da[diag_at] += lumped;
+  p->di.push_back((PetscInt)p->dj.size()), p->oi.push_back((PetscInt)p->oj.size());
+}
+
+/// The largest |value| of a row's off-diagonals, in four partial maxima (a single running
+/// maximum is a chain of dependent instructions, and the maximum is the same in any order).
+PetscScalar largest_off_diagonal(const RowEntry *e, std::size_t n, PetscInt self) noexcept
+{
+  PetscScalar m[4] = {0, 0, 0, 0};
+  std::size_t q = 0;
+  for (; q + 4 <= n; q += 4)
+    for (int r = 0; r < 4; ++r) m[r] = std::max(m[r], e[q + r].col != self ? std::fabs(e[q + r].val) : PetscScalar(0));
+  for (; q < n; ++q) m[0] = std::max(m[0], e[q].col != self ? std::fabs(e[q].val) : PetscScalar(0));
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
 } // namespace
 
@@ -185,17 +200,14 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     PetscCall(MatDestroy(&m_A));
     if (m_P) PetscCall(MatDestroy(&m_P));
   }
-  m_di.assign(1, 0), m_oi.assign(1, 0);
-  m_dj.clear(), m_da.clear(), m_oj.clear(), m_oa.clear();
-  m_pdi.assign(1, 0), m_poi.assign(1, 0);
-  m_pdj.clear(), m_pda.clear(), m_poj.clear(), m_poa.clear();
+  m_csr.clear(), m_pcsr.clear();
   m_rhs.assign(m_n_local, 0.0);
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
   // a row has at most its neighbours and its diagonal: room for that up front, so the local
   // block never grows by doubling while it is filled (only the part written becomes resident)
   const std::size_t bound = nl.size() + ps.n_owned;
-  reserve_fresh(m_dj, bound), reserve_fresh(m_da, bound);
-  if (sparsify) reserve_fresh(m_pdj, bound), reserve_fresh(m_pda, bound);
+  reserve_fresh(m_csr.dj, bound), reserve_fresh(m_csr.da, bound);
+  if (sparsify) reserve_fresh(m_pcsr.dj, bound), reserve_fresh(m_pcsr.da, bound);
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   // one row's entries, written by index: a row has at most its neighbours and its diagonal
   std::size_t longest = 0;
@@ -247,16 +259,10 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     }
     e[len++] = {ps.row[i], diag};
     len = sort_and_merge(e, len);
-    append_block_row(e, len, col_lo, col_hi, 0, m_di, m_dj, m_da, m_oi, m_oj, m_oa);
-    if (sparsify) {
-      // the preconditioner's row: off-diagonals below m_drop_tol times the row's largest are
-      // lumped into the diagonal, so that the row sum stays
-      const PetscInt self = ps.row[i];
-      PetscScalar big = 0;
-      for (std::size_t q = 0; q < len; ++q)
-        if (e[q].col != self) big = std::max(big, std::fabs(e[q].val));
-      append_block_row(e, len, col_lo, col_hi, m_drop_tol * big, m_pdi, m_pdj, m_pda, m_poi, m_poj, m_poa, self);
-    }
+    // the preconditioner's row: off-diagonals below m_drop_tol times the row's largest are
+    // lumped into the diagonal, so that the row sum stays
+    const PetscInt self = ps.row[i];
+    append_row(e, len, col_lo, col_hi, m_csr, sparsify ? &m_pcsr : nullptr, sparsify ? m_drop_tol * largest_off_diagonal(e, len, self) : 0, self);
     m_rhs[r++] = rhs;
   }
   if (old_local >= 0) {
@@ -271,10 +277,10 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     m_resized = any != 0;
   }
   if (sparsify)
-    PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pdi.data(), m_pdj.data(), m_pda.data(),
-                                             m_poi.data(), m_poj.data(), m_poa.data(), &m_P));
-  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_di.data(), m_dj.data(), m_da.data(),
-                                           m_oi.data(), m_oj.data(), m_oa.data(), &m_A));
+    PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pcsr.di.data(), m_pcsr.dj.data(),
+                                             m_pcsr.da.data(), m_pcsr.oi.data(), m_pcsr.oj.data(), m_pcsr.oa.data(), &m_P));
+  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_csr.di.data(), m_csr.dj.data(), m_csr.da.data(),
+                                           m_csr.oi.data(), m_csr.oj.data(), m_csr.oa.data(), &m_A));
   PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
   if (m_b) PetscCall(VecDestroy(&m_b));
   if (m_x) PetscCall(VecDestroy(&m_x));

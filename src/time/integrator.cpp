@@ -392,13 +392,16 @@ void Integrator::hyperviscous_damping()
   const Real c = m_prm.spec.hyperviscosity * m_reg_scale * std::pow(m_prm.l0, 4);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (std::isnan(m_lu[i])) continue;
-    m_us[i] -= c * m_st.laplacian_where_defined(m_nl, m_lu, i), m_vs[i] -= c * m_st.laplacian_where_defined(m_nl, m_lv, i);
+    Real llu, llv;
+    m_st.laplacians_where_defined(m_nl, m_lu, m_lv, i, &llu, &llv);
+    m_us[i] -= c * llu, m_vs[i] -= c * llv;
   }
 }
 
 bool Integrator::cuts_sum(std::size_t j, Real r) const
 {
-  return is_fluid(particles, j) && particles.free_surface[j] && (m_wendland || r < m_prm.r_e);
+  // without branches: it is asked for every neighbour of every interior row, in no pattern
+  return is_fluid(particles, j) & (particles.free_surface[j] != 0) & (m_wendland | (r < m_prm.r_e));
 }
 
 Real Integrator::number_density(std::size_t i, bool *truncated) const
@@ -409,18 +412,29 @@ Real Integrator::number_density(std::size_t i, bool *truncated) const
   // Each neighbour counts with its volume (1 unless the packing fitted it), and the particle's
   // own volume beyond 1 counts through W(0): the sum over the lattice, n0, leaves the particle
   // itself out, so with unit volumes this is that sum exactly.
+  // (the kernel chosen once, outside the loop: it runs over every neighbour of every interior
+  // row each step)
   const ParticleStore &ps = particles;
+  const Real xi = ps.x[i], yi = ps.y[i], r_e = m_prm.r_e;
   Real n = 0;
   bool cut = false;
-  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-    const std::size_t j = m_nl[k];
-    const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
-    if (m_wendland) n += ps.vol[j] * m_kernel(r);
-    else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
-    cut |= cuts_sum(j, r);
+  if (m_wendland) {
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      const Real r = dist(ps.x[j] - xi, ps.y[j] - yi);
+      n += ps.vol[j] * m_kernel(r);
+      cut |= cuts_sum(j, r);
+    }
+    n += (ps.vol[i] - 1.0) * m_kernel(0.0);
+  } else {
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      const Real r = dist(ps.x[j] - xi, ps.y[j] - yi);
+      if (r < r_e && r > 0) n += r_e / r - 1.0;
+      cut |= cuts_sum(j, r);
+    }
   }
   *truncated = cut;
-  if (m_wendland) n += (ps.vol[i] - 1.0) * m_kernel(0.0);
   return n;
 }
 
@@ -712,8 +726,7 @@ PetscErrorCode Integrator::shift(Real dt)
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || (m_dx[i] == 0 && m_dy[i] == 0)) continue;
     Real ux, uy, vx, vy;
-    m_st.gradient(m_nl, ps.u, i, &ux, &uy);
-    m_st.gradient(m_nl, ps.v, i, &vx, &vy);
+    m_st.gradients(m_nl, ps.u, ps.v, i, &ux, &uy, &vx, &vy);
     m_du[i] = ux * m_dx[i] + uy * m_dy[i], m_dv[i] = vx * m_dx[i] + vy * m_dy[i];
   }
   for (std::size_t i = 0; i < ps.n_owned; ++i)

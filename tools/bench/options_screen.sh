@@ -4,7 +4,8 @@
 # interleaved variant by variant so that all see the same machine load. Prints the medians of the
 # wall time per step, particle-steps/s per core, PCSetUp, KSPSolve (PETSc logs PCSetUp outside it) and the
 # PPE iterations of the timed steps (the time series is written every step for that), and each
-# variant's wall time relative to the first.
+# variant's wall time relative to the first; then every phase's median time (summary.json
+# phases_s, over the timed steps), variant by variant.
 # Usage: tools/bench/options_screen.sh RANKS STEPS REPEATS START VARIANTS_FILE
 #   START: a case file (cases/t2.yaml) or a checkpoint (.../checkpoint.h5; its run directory must
 #          hold the run's timeseries.csv, as a restart reads it)
@@ -46,7 +47,7 @@ import csv, json, os, statistics, sys
 work, repeats, step0 = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 names = [v.split("|")[0].strip() for v in sys.argv[4:]]
 print(f"\n{'variant':44s} {'s/step':>8s} {'p-steps/s/core':>15s} {'PCSetUp':>8s} {'KSPSolve':>9s} {'its':>5s} {'wall/ref':>8s}")
-ref = None
+ref, phases = None, {}
 for k, name in enumerate(names):
     rows, failed = [], []
     for r in range(1, repeats + 1):
@@ -60,6 +61,7 @@ for k, name in enumerate(names):
         steps = s["steps"] - step0
         rows.append((s["wall_time_s"] / steps, s["particle_steps_per_s_per_core"], s["phases_s"]["ppe_pc_setup"],
                      s["phases_s"]["ppe_ksp_solve"], sum(its) / len(its)))
+        phases.setdefault(name, []).append(s["phases_s"])
     if not rows:
         print(f"{name:44s} failed: {str(failed[0])[:120]}")
         continue
@@ -67,4 +69,10 @@ for k, name in enumerate(names):
     ref = ref or m[0]
     print(f"{name:44s} {m[0]:8.4f} {m[1]:15,.0f} {m[2]:8.3f} {m[3]:9.3f} {m[4]:5.1f} {m[0] / ref:8.3f}"
           + (f"  ({len(failed)} failed)" if failed else ""))
+# every phase of -log_view's events, median over the repeats, seconds over the timed steps
+if phases:
+    keys = list(next(iter(phases.values()))[0])
+    print(f"\n{'phase (s, median)':20s}" + "".join(f" {n[:12]:>12s}" for n in phases))
+    for key in keys:
+        print(f"{key:20s}" + "".join(f" {statistics.median(p[key] for p in phases[n]):12.3f}" for n in phases))
 PY

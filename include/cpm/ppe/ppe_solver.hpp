@@ -44,6 +44,18 @@ struct RowEntry {
   PetscScalar val;
 };
 
+/// A matrix's rows on this rank, split as MatCreateMPIAIJWithSplitArrays takes them: the local
+/// ("diagonal") block with local columns and the off-process block with global ones.
+struct SplitCsr {
+  std::vector<PetscInt> di, dj, oi, oj;
+  std::vector<PetscScalar> da, oa;
+  void clear()
+  {
+    di.assign(1, 0), oi.assign(1, 0);
+    dj.clear(), da.clear(), oj.clear(), oa.clear();
+  }
+};
+
 class PpeSolver {
 public:
   PpeSolver() = default;
@@ -105,13 +117,11 @@ private:
   // what a system the sparsified matrix cannot serve costs, at about 8 steps' time a failure.
   PetscInt m_drop_rest = 20, m_rest_left = 0;
   Mat m_P = nullptr;
-  std::vector<PetscInt> m_pdi, m_pdj, m_poi, m_poj;
-  std::vector<PetscScalar> m_pda, m_poa;
-  // The matrix's own storage: the local ("diagonal") block with local columns and the
-  // off-process block with global ones, handed to PETSc without a copy, so they must outlive
-  // m_A and stay untouched while it lives (PETSc compacts m_oj to local columns in place).
-  std::vector<PetscInt> m_di, m_dj, m_oi, m_oj;
-  std::vector<PetscScalar> m_da, m_oa, m_rhs;
+  SplitCsr m_pcsr; ///< m_P's storage, as m_csr is m_A's
+  // The matrix's own storage, handed to PETSc without a copy, so it must outlive m_A and stay
+  // untouched while it lives (PETSc compacts the off-process columns to local ones in place).
+  SplitCsr m_csr;
+  std::vector<PetscScalar> m_rhs;
   std::vector<RowEntry> m_rowbuf; ///< one row's entries, before they are sorted into the blocks
 };
 

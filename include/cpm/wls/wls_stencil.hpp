@@ -52,6 +52,19 @@ public:
     }
     *fx = a, *fy = b;
   }
+  /// Gradients of f and g at owned particle i in one pass over the row (the velocity's two
+  /// components), each summed as gradient() sums it.
+  void gradients(const neighbors::NeighborList &nl, const std::vector<Real> &f, const std::vector<Real> &g, std::size_t i, Real *fx, Real *fy, Real *gx_,
+                 Real *gy_) const noexcept
+  {
+    Real a = 0, b = 0, c = 0, d = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const std::size_t j = nl[k];
+      const Real df = f[j] - f[i], dg = g[j] - g[i];
+      a += gx[k] * df, b += gy[k] * df, c += gx[k] * dg, d += gy[k] * dg;
+    }
+    *fx = a, *fy = b, *gx_ = c, *gy_ = d;
+  }
   Real laplacian(const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i) const noexcept
   {
     Real s = 0;
@@ -69,6 +82,20 @@ public:
       if (fj == fj) s += lap[k] * (fj - f[i]);
     }
     return s;
+  }
+
+  /// laplacian_where_defined of f and g at owned particle i in one pass over the row.
+  void laplacians_where_defined(const neighbors::NeighborList &nl, const std::vector<Real> &f, const std::vector<Real> &g, std::size_t i, Real *lf,
+                                Real *lg) const noexcept
+  {
+    Real s = 0, t = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const std::size_t j = nl[k];
+      const Real fj = f[j], gj = g[j];
+      if (fj == fj) s += lap[k] * (fj - f[i]);
+      if (gj == gj) t += lap[k] * (gj - g[i]);
+    }
+    *lf = s, *lg = t;
   }
 
 private:

@@ -226,3 +226,35 @@ TEST(Hyperviscosity, DampsParticleScaleNoiseAndLeavesWavesAlone)
   EXPECT_GT((1 - shortest) / expect, 1000.0) << "the 2 l0 mode must be damped at least 1000 times more than the 40 l0 wave";
   EXPECT_LT(quad, 1e-9);
 }
+
+TEST(Operators, PairedFieldsMatchTheSingleFieldOperatorsBitForBit)
+{
+  // the shifting's velocity gradients and the hyperviscosity's second Laplacian take both
+  // velocity components in one pass over a row; each component must come out exactly as the
+  // single-field operator sums it, NaN neighbours (no first Laplacian) included
+  const Real l0 = 0.01;
+  Cloud c = lattice(14, l0, 0.1, false, 3);
+  Built b = build(c, l0, 3.1);
+  const std::size_t n = c.x.size();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> U(-1, 1);
+  std::vector<Real> f(n), g(n), h(n);
+  for (std::size_t i = 0; i < n; ++i) f[i] = U(rng), g[i] = (i % 7 == 0) ? NAN : U(rng), h[i] = f[i] * f[i] - 0.5 * f[i];
+  int compared = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (b.st.order[i] != wls::order_second) continue;
+    Real pair[4], one[4];
+    b.st.gradients(b.nl, f, h, i, &pair[0], &pair[1], &pair[2], &pair[3]);
+    b.st.gradient(b.nl, f, i, &one[0], &one[1]);
+    b.st.gradient(b.nl, h, i, &one[2], &one[3]);
+    for (int q = 0; q < 4; ++q) EXPECT_EQ(pair[q], one[q]) << "particle " << i << ", component " << q;
+    if (std::isnan(g[i])) continue;
+    Real lf, lg;
+    b.st.laplacians_where_defined(b.nl, f, g, i, &lf, &lg);
+    EXPECT_EQ(lf, b.st.laplacian_where_defined(b.nl, f, i));
+    EXPECT_EQ(lg, b.st.laplacian_where_defined(b.nl, g, i));
+    EXPECT_FALSE(std::isnan(lg)) << "a NaN neighbour must be skipped, not summed";
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
