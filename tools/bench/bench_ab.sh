@@ -7,6 +7,9 @@
 # build, pass the same binary twice with A_ARGS / B_ARGS, e.g.
 #   B_ARGS="-ppe_ksp_rtol 1e-4" tools/bench/bench_ab.sh build/cpm_petsc build/cpm_petsc 2 60 3
 set -euo pipefail
+# The body is one compound command, read whole before it runs: bash reads a script as it goes,
+# so an edit to the file while a long benchmark runs would otherwise break it mid-way.
+{
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 source "$here/tools/bench/machine.sh"
@@ -40,3 +43,5 @@ for name, f in rows:
     print(f"{name:40s} {x:12.4g} {y:12.4g} {y / x if x else float('nan'):7.3f}")
 PY
 rm -rf "$work"
+exit
+}

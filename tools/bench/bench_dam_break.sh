@@ -5,6 +5,9 @@
 # memory per particle from each run's summary.json.
 # Usage: tools/bench/bench_dam_break.sh [STEPS=60] [REPEATS=3]
 set -euo pipefail
+# The body is one compound command, read whole before it runs: bash reads a script as it goes,
+# so an edit to the file while a long benchmark runs would otherwise break it mid-way.
+{
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 source "$here/tools/bench/machine.sh"
@@ -35,3 +38,5 @@ for n in (1, 2):
         print(f"    {k:16s} {med(lambda s: s['phases_s'][k]):8.3f}")
 PY
 rm -rf "$work"
+exit
+}

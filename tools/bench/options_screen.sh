@@ -14,6 +14,9 @@
 #          builds can be compared from a mid-run state too ("old | @/path/cpm_petsc_old").
 #          Extra cpm_petsc arguments for every variant: CPM_ARGS="-set resolution.l0=0.005".
 set -euo pipefail
+# The body is one compound command, read whole before it runs: bash reads a script as it goes,
+# so an edit to the file while a long benchmark runs would otherwise break it mid-way.
+{
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 source "$here/tools/bench/machine.sh"
@@ -76,3 +79,5 @@ if phases:
     for key in keys:
         print(f"{key:20s}" + "".join(f" {statistics.median(p[key] for p in phases[n]):12.3f}" for n in phases))
 PY
+exit
+}

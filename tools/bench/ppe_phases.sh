@@ -8,6 +8,9 @@
 # l0 = 0.005 the run to 8.2 s takes about an hour; the variants another quarter), and leaves the
 # variants' runs in DIR/v_* until the next call.
 set -euo pipefail
+# The body is one compound command, read whole before it runs: bash reads a script as it goes,
+# so an edit to the file while a long benchmark runs would otherwise break it mid-way.
+{
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 source "$here/tools/bench/machine.sh"
@@ -90,3 +93,5 @@ for k, name in enumerate(names):
         print(f"{'':36s}  failed {bad} of {3 * repeats}: {why[:150]}")
 PY
 [ -n "$keep" ] || rm -rf "$work"
+exit
+}

@@ -11,6 +11,9 @@
 #          -- -case cases/t2.yaml -set resolution.l0=0.01 -set time.dt=1e-3
 # The run directories stay in OUT/A and OUT/B (a stopped pair continues with -restart).
 set -euo pipefail
+# The body is one compound command, read whole before it runs: bash reads a script as it goes,
+# so an edit to the file while a long benchmark runs would otherwise break it mid-way.
+{
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 source "$here/tools/env.sh"
 source "$here/tools/bench/machine.sh"
@@ -55,3 +58,4 @@ grep -q "type: overtopping" "$out/A/resolved_case.yaml" && kind="seawall --no-sn
 # shellcheck disable=SC2086  # $kind is a subcommand with its options
 /usr/bin/python3 -m cpmflume $kind "$out/A" "$out/B"
 exit $status
+}
