@@ -412,28 +412,17 @@ Real Integrator::number_density(std::size_t i, bool *truncated) const
   // Each neighbour counts with its volume (1 unless the packing fitted it), and the particle's
   // own volume beyond 1 counts through W(0): the sum over the lattice, n0, leaves the particle
   // itself out, so with unit volumes this is that sum exactly.
-  // (the kernel chosen once, outside the loop: it runs over every neighbour of every interior
-  // row each step)
   const ParticleStore &ps = particles;
-  const Real xi = ps.x[i], yi = ps.y[i], r_e = m_prm.r_e;
   Real n = 0;
   bool cut = false;
-  if (m_wendland) {
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-      const std::size_t j = m_nl[k];
-      const Real r = dist(ps.x[j] - xi, ps.y[j] - yi);
-      n += ps.vol[j] * m_kernel(r);
-      cut |= cuts_sum(j, r);
-    }
-    n += (ps.vol[i] - 1.0) * m_kernel(0.0);
-  } else {
-    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
-      const std::size_t j = m_nl[k];
-      const Real r = dist(ps.x[j] - xi, ps.y[j] - yi);
-      if (r < r_e && r > 0) n += r_e / r - 1.0;
-      cut |= cuts_sum(j, r);
-    }
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+    const std::size_t j = m_nl[k];
+    const Real r = dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]);
+    if (m_wendland) n += ps.vol[j] * m_kernel(r);
+    else if (r < m_prm.r_e && r > 0) n += m_prm.r_e / r - 1.0;
+    cut |= cuts_sum(j, r);
   }
+  if (m_wendland) n += (ps.vol[i] - 1.0) * m_kernel(0.0);
   *truncated = cut;
   return n;
 }
