@@ -52,7 +52,8 @@ void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real
   for (std::size_t i = 0; i < n; ++i) perm[m_cell_start[m_cell_of[i]]++] = i;
 }
 
-void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius)
+void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius,
+                         const std::uint8_t *rowless)
 {
   m_radius = radius;
   const Grid g = make_grid(x, y, n_total, radius);
@@ -89,11 +90,16 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
   // that the list never grows by copying, which held two lists at once and set the first step's
   // peak memory; only the part written below becomes resident
   std::size_t bound = 4096;
-  for (std::size_t i = 0; i < n_owned; ++i) bound += candidates_in(window_of(i));
+  for (std::size_t i = 0; i < n_owned; ++i)
+    if (!rowless || !rowless[i]) bound += candidates_in(window_of(i));
   reserve_fresh(m_index, bound);
   m_offset.assign(n_owned + 1, 0);
   std::size_t n = 0; // entries so far; m_index is kept longer than that, and cut to it at the end
   for (std::size_t i = 0; i < n_owned; ++i) {
+    if (rowless && rowless[i]) {
+      m_offset[i + 1] = n;
+      continue;
+    }
     const Window w = window_of(i);
     const Real xi = x[i], yi = y[i];
     const std::size_t candidates = candidates_in(w);

@@ -268,12 +268,24 @@ PetscErrorCode Integrator::detect_surface(PetscInt *dry_contacts, PetscInt *spar
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+const std::uint8_t *Integrator::rowless_dummies()
+{
+  // No operator reads a dummy's own row: its pressure comes from its wall particle, its motion
+  // from its body, and its surface flag from its wall. Left out of the list, the rows cost
+  // neither search nor memory (about 5% of the entries: neighbour index, three stencil
+  // coefficients and the mask, 29 bytes each).
+  const ParticleStore &ps = particles;
+  m_rowless.resize(ps.n_owned);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) m_rowless[i] = (Kind)ps.kind[i] == Kind::dummy;
+  return m_rowless.data();
+}
+
 PetscErrorCode Integrator::build_geometry(StepContext *ctx)
 {
   ParticleStore &ps = particles;
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::neigh_build, 0, 0, 0, 0));
-  m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
+  m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d, rowless_dummies());
   PetscCall(PetscLogEventEnd(events::neigh_build, 0, 0, 0, 0));
 
   PetscInt dry = 0, sparse = 0;

@@ -58,7 +58,7 @@ PetscErrorCode Integrator::pack(PackingReport *rep)
   m_reg_scale = 1; // packing iterations have no step: the shifts as given, whatever regularisation_dt
   for (PetscInt k = 0; k < pk.iterations && !rep->converged; ++k) {
     PetscCall(decompose(nullptr));
-    m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d);
+    m_nl.build(ps.x, ps.y, ps.n_owned, ps.size(), m_prm.r_d, rowless_dummies());
     PetscInt dry, sparse;
     PetscCall(detect_surface(&dry, &sparse));
     PetscCall(shift_displacements(0.0));

@@ -15,7 +15,10 @@ namespace cpm::neighbors {
 
 class NeighborList {
 public:
-  void build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius);
+  /// rowless (n_owned entries, or null): owned particles whose row is left empty, because no
+  /// operator ever reads it (the dummies); they are still listed in other particles' rows.
+  void build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius,
+             const std::uint8_t *rowless = nullptr);
   std::size_t begin(std::size_t i) const { return m_offset[i]; }
   std::size_t end(std::size_t i) const { return m_offset[i + 1]; }
   std::size_t size() const { return m_index.size(); }

@@ -140,6 +140,7 @@ public:
 private:
   PetscErrorCode decompose(StepContext *ctx);
   PetscErrorCode build_geometry(StepContext *ctx);
+  const std::uint8_t *rowless_dummies(); ///< the neighbour list's rowless mask: the owned dummies
   PetscErrorCode remove_escaped(StepContext &ctx);
   PetscErrorCode predictor(Real dt);
   void hyperviscous_damping();
@@ -203,6 +204,7 @@ private:
   Real m_reg_scale = 1;    ///< this step's factor on the per-step regularisations (numerics.regularisation_dt)
   // per-step scratch, kept to avoid allocation
   std::vector<std::uint8_t> m_active, m_want, m_keep;
+  std::vector<std::uint8_t> m_rowless; ///< owned: 1 for a dummy (rowless_dummies)
   std::vector<Real> m_lu, m_lv; ///< CPM Laplacian of u, v (NaN where a particle has none), for the hyperviscosity
   std::vector<Real> m_us, m_vs, m_u0, m_v0, m_x0, m_y0, m_src, m_inv_rho, m_du, m_dv, m_dx, m_dy, m_sn_x, m_sn_y;
   std::vector<std::size_t> m_perm;

@@ -36,6 +36,34 @@ TEST(NeighborList, MatchesBruteForce)
   expect_brute_force(nl, x, y, 1500, 0.04);
 }
 
+TEST(NeighborList, RowlessParticlesHaveEmptyRowsAndStayInOthers)
+{
+  // every third owned particle rowless: its row is empty, every other row is the brute-force
+  // set (rowless neighbours included), and the list holds nothing more
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<Real> U(0, 1);
+  std::vector<Real> x(2000), y(2000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = U(rng), y[i] = 0.3 * U(rng);
+  const std::size_t n_owned = 1500;
+  std::vector<std::uint8_t> rowless(n_owned);
+  for (std::size_t i = 0; i < n_owned; ++i) rowless[i] = i % 3 == 0;
+  neighbors::NeighborList nl;
+  nl.build(x, y, n_owned, x.size(), 0.04, rowless.data());
+  std::size_t entries = 0, rowless_met = 0;
+  for (std::size_t i = 0; i < n_owned; ++i) {
+    std::vector<std::size_t> got, want;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) got.push_back(nl[k]), rowless_met += nl[k] < n_owned && rowless[nl[k]];
+    if (!rowless[i])
+      for (std::size_t j = 0; j < x.size(); ++j)
+        if (j != i && std::hypot(x[j] - x[i], y[j] - y[i]) < 0.04) want.push_back(j);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, want) << "particle " << i;
+    entries += want.size();
+  }
+  EXPECT_EQ(nl.size(), entries);
+  EXPECT_GT(rowless_met, 1000u) << "rowless particles are still other particles' neighbours";
+}
+
 TEST(NeighborList, RebuiltSmallerAndLargerStaysExact)
 {
   // the list keeps its storage between builds (one build a step): a smaller set after a larger
