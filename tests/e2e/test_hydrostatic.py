@@ -81,31 +81,19 @@ def test_jittered_tank_motion(tank):
     assert ke[n // 2:].max() < 3 * max(ke[: n // 2].max(), 1e-12), "kinetic energy keeps growing"
 
 
-def _energy_decays(run):
+def test_kinetic_energy_decays(tank, request):
     """validation.md asks the kinetic energy to be bounded and decaying: the last quarter of the
-    run holds less, on average, than the first."""
-    ke = run.series["energy.ke"]
-    n = len(ke)
-    return ke[-(n // 4):].mean() < ke[: n // 4].mean(), (ke[: n // 4].mean(), ke[-(n // 4):].mean())
-
-
-def test_lattice_energy_decays(tank):
-    """From the lattice the round-off motion (1e-10 J/m) dies away: measured 4.6e-10 -> 2.9e-10."""
+    run holds less, on average, than the first. From the lattice the round-off motion dies away
+    (measured 4.6e-10 -> 2.9e-10 J/m); from the jitter it does not (strict xfail)."""
     jitter, run, _, _ = tank
     if jitter:
-        pytest.skip("the jittered tank is test_jittered_tank_energy_decays")
-    decays, quarters = _energy_decays(run)
-    assert decays, quarters
-
-
-@pytest.mark.xfail(strict=True, reason="known (docs/validation.md): from a +-0.1 l0 jitter the kinetic energy grows about 25x from the "
-                                      "first quarter of the run to the last (0.010 -> 0.27 J/m on 2 ranks) and then holds")
-def test_jittered_tank_energy_decays(tank):
-    jitter, run, _, _ = tank
-    if not jitter:
-        pytest.skip("the lattice is test_lattice_energy_decays")
-    decays, quarters = _energy_decays(run)
-    assert decays, quarters
+        request.applymarker(pytest.mark.xfail(strict=True, reason="known (docs/validation.md): from a +-0.1 l0 jitter the kinetic energy "
+                                                                  "grows about 25x from the first quarter of the run to the last "
+                                                                  "(0.010 -> 0.27 J/m on 2 ranks) and then holds"))
+    ke = run.series["energy.ke"]
+    n = len(ke)
+    first, last = ke[: n // 4].mean(), ke[-(n // 4):].mean()
+    assert last < first, (first, last)
 
 
 @pytest.mark.xfail(strict=True, reason="known limitation (docs/validation.md): from a +-0.1 l0 jitter the surface keeps particle-scale "
