@@ -79,11 +79,15 @@ const char *Simulation::study_option_error() const
   using Source = casefile::NumericsSpec::Source;
   const Source src = m_spec.numerics.source;
   const bool relax = m_study_divergence_per_second != 0;
+  if (!(m_study_exact_projection >= -1 && m_study_exact_projection <= 1)) return "-cpm_study_exact_projection must be in [-1, 1] (the fraction of D G in the PPE's fluid rows)";
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
+  if (m_study_exact_pc_operator && m_study_exact_projection == 0) return "-cpm_study_exact_projection_pc_operator needs -cpm_study_exact_projection c != 0";
+  if (m_study_exact_projection != 0 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
+    return "-cpm_study_exact_projection is for fixed walls (its target is the divergence with the solids at their velocity at the step's start)";
   if (relax && !(m_spec.numerics.regularisation_dt > 0)) return "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0";
-  if ((m_study_projections > 1 || relax) && src == Source::density)
+  if ((m_study_projections > 1 || relax || m_study_exact_projection != 0) && src == Source::density)
     return "the -cpm_study_ options need a divergence in the PPE source (numerics.source: mixed or divergence, not density)";
   if (m_study_divergence_per_second == 2 && src == Source::divergence)
     return "-cpm_study_divergence_per_second interior needs the density term (numerics.source: mixed): it acts where that term's sum is whole";
@@ -114,6 +118,13 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                               "study: the divergence u^n carries in projected at the rate 1 / numerics.regularisation_dt, not fully every step, at every PPE row or "
                               "only where the density term acts",
                               "Integrator::pressure_source", relax_modes, 3, relax_modes[m_study_divergence_per_second], &m_study_divergence_per_second, nullptr));
+  PetscCall(PetscOptionsReal("-cpm_study_exact_projection",
+                             "study: the PPE's fluid rows (1 - c) L + c D G, the CPM Laplacian blended towards the product of the divergence and the gradient "
+                             "(1: the corrected velocity meets the source's divergence exactly; 0: the method)",
+                             "PpeSolver::blend_exact_projection", m_study_exact_projection, &m_study_exact_projection, nullptr));
+  PetscCall(PetscOptionsBool("-cpm_study_exact_projection_pc_operator",
+                             "study: build the PPE preconditioner from the blended operator, not from L (with -ppe_pc_type lu: D G is near-singular)",
+                             "PpeSolver::blend_exact_projection", m_study_exact_pc_operator, &m_study_exact_pc_operator, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -265,7 +276,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   PetscCallMPI(MPI_Barrier(m_comm));
   m_integ.inject_nan_at_step(m_nan_step);
   m_integ.set_jump_ratio(m_jump_ratio);
-  m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second);
+  m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second, m_study_exact_projection, m_study_exact_pc_operator);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
   else PetscCall(restore_particles());

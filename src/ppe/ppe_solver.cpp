@@ -87,6 +87,7 @@ PpeSolver::~PpeSolver()
 {
   // Destruction is collective: every rank owns one solver and destroys it in the same scope.
   if (m_A) (void)MatDestroy(&m_A);
+  if (m_op) (void)MatDestroy(&m_op);
   if (m_P) (void)MatDestroy(&m_P);
   if (m_b) (void)VecDestroy(&m_b);
   if (m_x) (void)VecDestroy(&m_x);
@@ -195,6 +196,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   // reference until the next KSPSetOperators; nothing reads it before that, and a reused
   // preconditioner is allowed only for hypre, which holds its own copy)
   PetscInt old_local = -1;
+  if (m_op) PetscCall(MatDestroy(&m_op));
   if (m_A) {
     PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
     PetscCall(MatDestroy(&m_A));
@@ -314,7 +316,7 @@ PetscErrorCode PpeSolver::solve_again(const particles::ParticleStore &ps, Mat pm
   PetscCall(load_guess(ps));
   PetscCall(KSPSetReusePreconditioner(m_ksp, PETSC_FALSE));
   PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if_not_converged));
-  PetscCall(KSPSetOperators(m_ksp, m_A, pmat)); // marks the operators changed, so PCSetUp runs
+  PetscCall(KSPSetOperators(m_ksp, op(), pmat)); // marks the operators changed, so PCSetUp runs
   PetscCall(KSPSolve(m_ksp, m_b, m_x));
   PetscCall(KSPGetConvergedReason(m_ksp, reason));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -325,7 +327,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::ppe_solve, 0, 0, 0, 0));
   PetscCall(load_guess(ps));
-  PetscCall(KSPSetOperators(m_ksp, m_A, m_P ? m_P : m_A));
+  PetscCall(KSPSetOperators(m_ksp, op(), pmat()));
   // the same decision on every rank: m_resized and the iteration counts are global
   bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
   PetscCall(KSPSetReusePreconditioner(m_ksp, reuse ? PETSC_TRUE : PETSC_FALSE));
@@ -390,7 +392,7 @@ PetscErrorCode PpeSolver::apply(const particles::ParticleStore &ps, const std::v
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.row[i] >= 0) a[ps.row[i] - m_row_begin] = field[i];
   PetscCall(VecRestoreArray(in, &a));
-  PetscCall(MatMult(m_A, in, out));
+  PetscCall(MatMult(op(), in, out));
   result.assign(ps.n_owned, 0.0);
   PetscCall(VecGetArrayRead(out, &c));
   for (std::size_t i = 0; i < ps.n_owned; ++i)

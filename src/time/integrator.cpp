@@ -551,6 +551,15 @@ void Integrator::corrector(Real dt)
   }
 }
 
+PetscErrorCode Integrator::assemble_ppe(Real gx, Real gy)
+{
+  PetscFunctionBeginUser;
+  PetscCall(m_ppe.assemble(particles, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, gx, gy, wall_row_mode()));
+  if (m_exact_projection != 0)
+    PetscCall(m_ppe.blend_exact_projection(particles, m_nl, m_st, m_active, m_walls, m_src, m_prm.rho, gx, gy, m_exact_projection, m_exact_pc_operator, m_halo));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode Integrator::project_again(StepContext &ctx)
 {
   // The CPM Laplacian is not the product of the CPM divergence and gradient, so I - G L^-1 D is
@@ -571,7 +580,7 @@ PetscErrorCode Integrator::project_again(StepContext &ctx)
   m_us.assign(ps.u.begin(), ps.u.begin() + n), m_vs.assign(ps.v.begin(), ps.v.begin() + n);
   m_p_main.assign(ps.p.begin(), ps.p.begin() + ps.n_owned);
   std::fill(ps.p.begin(), ps.p.begin() + ps.n_owned, Real(0)); // the increment starts from 0
-  PetscCall(m_ppe.assemble(ps, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, 0.0, 0.0, wall_row_mode()));
+  PetscCall(assemble_ppe(0.0, 0.0));
   ppe::SolveStats stats;
   PetscCall(m_ppe.solve(ps, &stats));
   PetscCheck(stats.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED, "repeated projection failed at step %" PetscInt_FMT ": KSP reason %s", ctx.step,
@@ -827,7 +836,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   if (m_track_density) update_density();
   PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
 
-  PetscCall(m_ppe.assemble(ps, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, m_prm.gx, m_prm.gy, wall_row_mode()));
+  PetscCall(assemble_ppe(m_prm.gx, m_prm.gy));
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",

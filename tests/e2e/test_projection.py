@@ -1,6 +1,6 @@
 """The approximate projection as the per-step mechanism (docs/validation.md section 5): the suite's
 jittered tank (l0 = 0.02, +-0.1 l0, 50 sqrt(H/g), 1 rank) with the study instruments
--cpm_study_projections and -cpm_study_divergence_per_second."""
+-cpm_study_projections, -cpm_study_divergence_per_second and -cpm_study_exact_projection."""
 import math
 
 import pytest
@@ -54,3 +54,24 @@ def test_divergence_per_second_keeps_the_pressure_error_at_half_the_step(tmp_pat
     _, err, drift = tank(tmp_path_factory, "div_per_second", {"time.dt": DT / 2, "numerics.regularisation_dt": DT}, ["-cpm_study_divergence_per_second", "everywhere"])
     assert err < 0.01, err
     assert drift < 0.2, drift
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_exact_projection_leaves_no_divergence_behind(tmp_path, exe, ranks):
+    """-cpm_study_exact_projection 1 makes the fluid rows D G (PETSc's MatMatMult of the CPM
+    divergence and the corrector's gradient, two stencils wide, across the slabs): the corrected
+    velocity then meets the source's divergence to round-off, so projecting it once more within
+    the step moves nothing (measured 3e-13 and 7e-13 of the rms speed at 1 and 3 ranks), where
+    the method's projection moves it by 16% in these first three steps from rest. D G is
+    near-singular (BoomerAMG-preconditioned GMRES stalls on it), hence the direct solve; the
+    clamp is off because it is not linear."""
+    exact = ["-cpm_study_exact_projection", "1", "-cpm_study_exact_projection_pc_operator", "-ppe_pc_type", "lu", "-ppe_pc_factor_mat_solver_type", "mumps",
+             "-ppe_pc_drop_tol", "0"]
+    sets = SETS | {"time.dt": DT, "output.snapshot_interval": 0, "numerics.clamp_negative_pressure": "false"}
+    change = {}
+    for name, extra in (("method", []), ("exact", exact)):
+        out = tmp_path / name
+        run_case("hydrostatic", out, ranks, sets, ["-cpm_study_projections", "2", "-cpm_max_steps", "3"] + extra)
+        change[name] = load_run(str(out)).summary["study_reprojection_change"]
+    assert change["method"] > 0.01, change
+    assert change["exact"] < 1e-9, change

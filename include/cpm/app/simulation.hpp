@@ -143,6 +143,8 @@ private:
   PetscBool m_jump_ratio_set = PETSC_FALSE;
   PetscInt m_study_projections = 1;                  ///< -cpm_study_projections (Integrator::set_study)
   PetscInt m_study_divergence_per_second = 0; ///< -cpm_study_divergence_per_second: off, everywhere, interior
+  PetscReal m_study_exact_projection = 0;     ///< -cpm_study_exact_projection: the fraction of D G in the fluid rows
+  PetscBool m_study_exact_pc_operator = PETSC_FALSE; ///< -cpm_study_exact_projection_pc_operator
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step
   time::StepContext m_good_ctx;

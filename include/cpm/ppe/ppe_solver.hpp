@@ -71,6 +71,15 @@ public:
   PetscErrorCode assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                           const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
                           const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode = {});
+  /// \brief Study (-cpm_study_exact_projection c, docs/validation.md section 5): after assemble, the
+  /// fluid rows become (1 - c) L + c D G, D the CPM divergence over the corrected (fluid) velocities
+  /// and G the corrector's gradient with the pressure's boundary rules (p = 0 off the unknowns, a
+  /// dummy through its wall), so that at c = 1 the corrected velocity meets the source's divergence
+  /// exactly. Wall rows stay. The preconditioner is built from the Laplacian, or from the blended
+  /// operator with pc_operator (D G is near-singular: a direct solve). Collective.
+  PetscErrorCode blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                        const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
+                                        Real rho0, Real gx, Real gy, Real c, bool pc_operator, decomp::Halo &halo);
   /// \brief Solve with ps.p as the initial guess; owned p updated (unknowns solved, others 0). Collective.
   PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
   /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
@@ -85,7 +94,15 @@ public:
   void set_rest_left(PetscInt n) { m_rest_left = n; }
 
 private:
+  Mat op() const { return m_op ? m_op : m_A; } ///< the operator solved with
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
+  // the study's operators (exact_projection.cpp): the corrector's gradient at the owned fluid
+  // (rows in m_fluid_col's numbering) with the dummies' hydrostatic offsets g0, and the
+  // divergence at the fluid PPE rows (the virtual predictor's share of the source into m_virtual)
+  PetscErrorCode study_gradient(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                const boundary::WallState &walls, Real rho0, Real gx, Real gy, PetscInt n_fluid, PetscInt per_row, Mat G[2], Vec g0[2]);
+  PetscErrorCode study_divergence(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                  const std::vector<std::uint8_t> &active, Real gx, Real gy, PetscInt n_fluid, PetscInt per_row, Mat D[2]);
   PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
   /// After a failed attempt (its iterations added to wasted): solve again from the same guess
   /// with a fresh preconditioner built on pmat.
@@ -93,6 +110,11 @@ private:
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;
+  Mat m_op = nullptr; ///< the study's blended operator (blend_exact_projection), else none
+  PetscBool m_op_pmat = PETSC_FALSE; ///< the study's preconditioner from m_op, not from the Laplacian
+  Mat pmat() const { return m_op && m_op_pmat ? m_op : m_P ? m_P : m_A; }
+  std::vector<PetscInt> m_fluid_col; ///< the study's global numbering of the fluid, ghosts included
+  std::vector<Real> m_virtual;       ///< the study's share of the source from the solids' virtual predictor
   Vec m_b = nullptr, m_x = nullptr;
   PetscInt m_n_local = 0, m_row_begin = 0;
   bool m_resized = true;

@@ -116,9 +116,15 @@ public:
   /// Study instruments of the projection (docs/validation.md section 5; Simulation checks them):
   /// projections per step (1 is the method), and the divergence u^n carries in projected at the
   /// rate 1 / numerics.regularisation_dt instead of fully every step: at every PPE row, or only
-  /// where the density term acts (its kernel sum whole, away from the free surface).
+  /// where the density term acts (its kernel sum whole, away from the free surface); and the
+  /// fluid rows of the PPE blended towards the exact projection D G by the fraction `exact`
+  /// (PpeSolver::blend_exact_projection; 0 is the method), preconditioned from the blend itself
+  /// with exact_pc_operator, else from L.
   enum class DivergenceRelax { off, everywhere, interior };
-  void set_study(PetscInt projections, DivergenceRelax relax) { m_projections = projections, m_divergence_relax = relax; }
+  void set_study(PetscInt projections, DivergenceRelax relax, Real exact, bool exact_pc_operator)
+  {
+    m_projections = projections, m_divergence_relax = relax, m_exact_projection = exact, m_exact_pc_operator = exact_pc_operator;
+  }
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
   void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
   Real jump_ratio() const { return m_jumps.ratio(); }
@@ -218,6 +224,10 @@ private:
   PetscInt m_projections = 1; ///< projections per step (-cpm_study_projections; 1 is the method)
   std::vector<Real> m_p_main;
   DivergenceRelax m_divergence_relax = DivergenceRelax::off; ///< -cpm_study_divergence_per_second
+  Real m_exact_projection = 0; ///< -cpm_study_exact_projection
+  bool m_exact_pc_operator = false; ///< -cpm_study_exact_projection_pc_operator
+  /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
+  PetscErrorCode assemble_ppe(Real gx, Real gy);
   VelocityJumps m_jumps;
 };
 
