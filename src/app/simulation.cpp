@@ -84,8 +84,6 @@ const char *Simulation::study_option_error() const
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
   if (m_study_exact_pc_operator && m_study_exact_projection == 0) return "-cpm_study_exact_projection_pc_operator needs -cpm_study_exact_projection c != 0";
-  if (m_study_exact_projection != 0 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
-    return "-cpm_study_exact_projection is for fixed walls (its target is the divergence with the solids at their velocity at the step's start)";
   if (relax && !(m_spec.numerics.regularisation_dt > 0)) return "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0";
   if ((m_study_projections > 1 || relax || m_study_exact_projection != 0) && src == Source::density)
     return "the -cpm_study_ options need a divergence in the PPE source (numerics.source: mixed or divergence, not density)";

@@ -3,9 +3,11 @@
 ///
 /// The CPM Laplacian L is not the product of the CPM divergence D and gradient G, so the
 /// corrected velocity keeps a divergence (L - D G) p / rho * dt, which the next step projects
-/// again (docs/validation.md section 5). Here the product itself is formed, with PETSc's
-/// MatMatMult (its rows reach two stencils out, past the halo, and PETSc fetches the remote rows
-/// of G), and blended in. Not the method: a per-step MatMatMult, for measurements only.
+/// again (docs/validation.md section 5). Here the product is blended in: applied matrix-free
+/// (the gradient of the iterate at the fluid, a halo update, its divergence at the fluid rows;
+/// preconditioned from L), or, when the preconditioner is to be built from the blend itself (a
+/// direct solve of the near-singular D G at c = 1), formed with PETSc's MatMatMult, whose rows
+/// reach two stencils out, past the halo (PETSc fetches the remote rows of G). A study.
 #include <cpm/core/events.hpp>
 #include <cpm/ppe/ppe_solver.hpp>
 #include <algorithm>
@@ -102,16 +104,12 @@ PetscErrorCode PpeSolver::study_gradient(const particles::ParticleStore &ps, con
 }
 
 PetscErrorCode PpeSolver::study_divergence(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
-                                           const std::vector<std::uint8_t> &active, Real gx, Real gy, PetscInt n_fluid, PetscInt per_row, Mat D[2])
+                                           const std::vector<std::uint8_t> &active, PetscInt n_fluid, PetscInt per_row, Mat D[2])
 {
   PetscFunctionBeginUser;
   // the divergence at each fluid PPE row over the velocities the corrector changes (a solid's is
-  // its body's); the centre's own velocity enters with minus the coefficients' sum. The source's
-  // divergence saw the solids at the virtual predictor v_w + g dt (fix 1, a device of the
-  // Laplacian PPE); the exact projection aims at the divergence with the solids at v_w, so that
-  // share, the sum over solid neighbours of gx_ij gx + gy_ij gy, is kept to be taken off.
+  // its body's); the centre's own velocity enters with minus the coefficients' sum
   for (int d = 0; d < 2; ++d) PetscCall(create_aij(m_comm, m_n_local, n_fluid, per_row, &D[d]));
-  m_virtual.assign(ps.n_owned, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
     PetscScalar centre[2] = {0, 0};
@@ -119,7 +117,6 @@ PetscErrorCode PpeSolver::study_divergence(const particles::ParticleStore &ps, c
       if (!active[q]) continue;
       const std::size_t j = nl[q];
       const PetscScalar coef[2] = {st.gx[q], st.gy[q]};
-      if (!is_fluid(ps, j)) m_virtual[i] += coef[0] * gx + coef[1] * gy;
       for (int d = 0; d < 2; ++d) {
         centre[d] += coef[d];
         if (is_fluid(ps, j)) PetscCall(MatSetValue(D[d], ps.row[i], m_fluid_col[j], coef[d], ADD_VALUES));
@@ -131,46 +128,117 @@ PetscErrorCode PpeSolver::study_divergence(const particles::ParticleStore &ps, c
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
-                                                 const std::vector<std::uint8_t> &active, const boundary::WallState &walls,
-                                                 const std::vector<Real> &source, Real rho0, Real gx, Real gy, Real c, bool pc_operator,
-                                                 decomp::Halo &halo)
+void PpeSolver::study_virtual_share(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                    const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real gx, Real gy)
+{
+  // The source's divergence saw the solids at the virtual predictor v_w + g dt (fix 1, a device of
+  // the Laplacian PPE); the exact projection aims at the divergence with the solids at their
+  // velocity at the step's end, v_w + a dt, so the share (g - a) . (gx_ij, gy_ij) of each solid
+  // neighbour is taken off the source.
+  m_virtual.assign(ps.n_owned, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    for (std::size_t q = nl.begin(i); q < nl.end(i); ++q) {
+      const std::size_t j = nl[q];
+      if (!active[q] || is_fluid(ps, j)) continue;
+      Real ex, ey;
+      walls.effective_gravity(ps.body[j], gx, gy, &ex, &ey);
+      m_virtual[i] += st.gx[q] * ex + st.gy[q] * ey;
+    }
+  }
+}
+
+PetscErrorCode PpeSolver::study_apply_dg(std::vector<Real> &p, bool offsets, std::vector<Real> &out)
+{
+  const Shell &k = m_shell;
+  const particles::ParticleStore &ps = *k.ps;
+  const neighbors::NeighborList &nl = *k.nl;
+  const wls::Stencils &st = *k.st;
+  PetscFunctionBeginUser;
+  // p holds the unknowns' values at the owned particles (0 elsewhere): the ghosts' from their
+  // owners, then the dummies' through their walls (their hydrostatic offsets only if asked: the
+  // operator is the linear part, the offsets go to the right-hand side)
+  PetscCall(k.halo->update({&p}));
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if ((Kind)ps.kind[i] != Kind::dummy) continue;
+    const std::ptrdiff_t w = k.walls->wall_of[i];
+    Real ex = 0, ey = 0;
+    if (offsets) k.walls->effective_gravity(ps.body[i], k.gx, k.gy, &ex, &ey);
+    p[i] = (w < 0 || ps.free_surface[w]) ? 0.0 : p[w] + k.rho0 * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
+  }
+  m_sgx.assign(ps.size(), 0.0), m_sgy.assign(ps.size(), 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (is_fluid(ps, i)) st.gradient(nl, p, i, &m_sgx[i], &m_sgy[i]);
+  PetscCall(k.halo->update({&m_sgx, &m_sgy}));
+  out.assign(m_n_local, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    Real div = 0;
+    for (std::size_t q = nl.begin(i); q < nl.end(i); ++q) {
+      if (!(*k.active)[q]) continue;
+      const std::size_t j = nl[q];
+      const bool moves = is_fluid(ps, j); // a solid's velocity is not corrected
+      div += st.gx[q] * ((moves ? m_sgx[j] : 0) - m_sgx[i]) + st.gy[q] * ((moves ? m_sgy[j] : 0) - m_sgy[i]);
+    }
+    out[ps.row[i] - m_row_begin] = div;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::study_blend_mult(Mat shell, Vec x, Vec y)
+{
+  PpeSolver *self;
+  const PetscScalar *xa;
+  PetscScalar *ya;
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(shell, &self));
+  const particles::ParticleStore &ps = *self->m_shell.ps;
+  const Real c = self->m_shell.c;
+  PetscCall(MatMult(self->m_A, x, y));
+  self->m_sp.assign(ps.size(), 0.0);
+  PetscCall(VecGetArrayRead(x, &xa));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) self->m_sp[i] = xa[ps.row[i] - self->m_row_begin];
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  PetscCall(self->study_apply_dg(self->m_sp, false, self->m_sdg));
+  PetscCall(VecGetArray(y, &ya));
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    const PetscInt r = ps.row[i] - self->m_row_begin;
+    ya[r] = (1 - c) * ya[r] - c * self->m_sdg[r] / self->m_shell.rho0;
+  }
+  PetscCall(VecRestoreArray(y, &ya));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::study_assembled_blend(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                                const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real rho0, Real gx, Real gy,
+                                                Real c, decomp::Halo &halo, std::vector<Real> &dg0)
 {
   PetscFunctionBeginUser;
-  PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
-  m_op_pmat = pc_operator ? PETSC_TRUE : PETSC_FALSE;
   PetscInt nf = 0;
   PetscCall(number_fluid(m_comm, ps, halo, m_fluid_col, &nf));
   std::size_t longest = 1;
   for (std::size_t i = 0; i < ps.n_owned; ++i) longest = std::max(longest, nl.end(i) - nl.begin(i) + 1);
   Mat G[2], D[2], DG[2];
-  Vec g0[2], Dg0;
+  Vec g0[2], t, scale;
   PetscCall(study_gradient(ps, nl, st, walls, rho0, gx, gy, nf, (PetscInt)longest, G, g0));
-  PetscCall(study_divergence(ps, nl, st, active, gx, gy, nf, (PetscInt)longest, D));
+  PetscCall(study_divergence(ps, nl, st, active, nf, (PetscInt)longest, D));
   for (int d = 0; d < 2; ++d) PetscCall(MatMatMult(D[d], G[d], MAT_INITIAL_MATRIX, PETSC_DEFAULT, &DG[d]));
   PetscCall(MatAXPY(DG[0], 1.0, DG[1], DIFFERENT_NONZERO_PATTERN));
-  PetscCall(MatCreateVecs(m_A, nullptr, &Dg0));
-  PetscCall(MatMult(D[0], g0[0], Dg0));
-  PetscCall(MatMultAdd(D[1], g0[1], Dg0, Dg0));
-
-  // the system is stored negated (A = -L / rho, b = -s + the dummies' constants): the fluid rows
-  // become (1 - c) of themselves plus c (-(D G) / rho) and, on the right, c (-s' + D g0 / rho),
-  // s' the source without the virtual predictor's share
-  Vec scale;
-  PetscScalar *sa, *b;
+  PetscCall(MatCreateVecs(m_A, nullptr, &t));
+  PetscCall(MatMult(D[0], g0[0], t));
+  PetscCall(MatMultAdd(D[1], g0[1], t, t));
   const PetscScalar *ta;
-  PetscCall(VecDuplicate(Dg0, &scale));
+  PetscCall(VecGetArrayRead(t, &ta));
+  dg0.assign(ta, ta + m_n_local);
+  PetscCall(VecRestoreArrayRead(t, &ta));
+  // the fluid rows scaled by 1 - c, then -c (D G) / rho added
+  PetscScalar *sa;
+  PetscCall(VecDuplicate(t, &scale));
   PetscCall(VecGetArray(scale, &sa));
-  PetscCall(VecGetArray(m_b, &b));
-  PetscCall(VecGetArrayRead(Dg0, &ta));
-  for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if (ps.row[i] < 0) continue;
-    const PetscInt r = ps.row[i] - m_row_begin;
-    sa[r] = is_fluid(ps, i) ? 1 - c : 1;
-    if (is_fluid(ps, i)) b[r] = (1 - c) * b[r] + c * (-(source[i] - m_virtual[i]) + ta[r] / rho0);
-  }
-  PetscCall(VecRestoreArrayRead(Dg0, &ta));
-  PetscCall(VecRestoreArray(m_b, &b));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) sa[ps.row[i] - m_row_begin] = is_fluid(ps, i) ? 1 - c : 1;
   PetscCall(VecRestoreArray(scale, &sa));
   PetscCall(MatDuplicate(m_A, MAT_COPY_VALUES, &m_op));
   PetscCall(MatDiagonalScale(m_op, scale, nullptr));
@@ -181,8 +249,44 @@ PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore 
     PetscCall(MatDestroy(&DG[d]));
     PetscCall(VecDestroy(&g0[d]));
   }
-  PetscCall(VecDestroy(&Dg0));
+  PetscCall(VecDestroy(&t));
   PetscCall(VecDestroy(&scale));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                                 const std::vector<std::uint8_t> &active, const boundary::WallState &walls,
+                                                 const std::vector<Real> &source, Real rho0, Real gx, Real gy, Real c, bool pc_operator,
+                                                 decomp::Halo &halo)
+{
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
+  m_op_pmat = pc_operator ? PETSC_TRUE : PETSC_FALSE;
+  if (m_op) PetscCall(MatDestroy(&m_op)); // assemble() lets it go too; a second blend must not leak it
+  m_shell = {&ps, &nl, &st, &active, &walls, &halo, rho0, gx, gy, c};
+  study_virtual_share(ps, nl, st, active, walls, gx, gy);
+  std::vector<Real> dg0; // D applied to the gradient of the dummies' hydrostatic offsets
+  if (pc_operator) {
+    PetscCall(study_assembled_blend(ps, nl, st, active, walls, rho0, gx, gy, c, halo, dg0));
+  } else {
+    PetscInt n_global;
+    PetscCall(MatGetSize(m_A, &n_global, nullptr));
+    PetscCall(MatCreateShell(m_comm, m_n_local, m_n_local, n_global, n_global, this, &m_op));
+    PetscCall(MatShellSetOperation(m_op, MATOP_MULT, (void (*)(void))study_blend_mult));
+    m_sp.assign(ps.size(), 0.0);
+    PetscCall(study_apply_dg(m_sp, true, dg0));
+  }
+  // the system is stored negated (A = -L / rho, b = -s + the dummies' constants): on the right,
+  // the fluid rows take (1 - c) of theirs plus c (-s' + D g0 / rho), s' the source without the
+  // virtual predictor's share
+  PetscScalar *b;
+  PetscCall(VecGetArray(m_b, &b));
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    const PetscInt r = ps.row[i] - m_row_begin;
+    b[r] = (1 - c) * b[r] + c * (-(source[i] - m_virtual[i]) + dg0[r] / rho0);
+  }
+  PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -337,7 +337,10 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   PetscCall(KSPGetTolerances(m_ksp, nullptr, nullptr, nullptr, &max_it));
   PetscCall(KSPGetErrorIfNotConverged(m_ksp, &error_if));
   // a failure with a reused or a sparsified preconditioner is retried below, not an error yet
-  const bool guarded = reuse || m_P;
+  // (the sparsified matrix's fallback only where it is the preconditioner's: not for the study's
+  // blend preconditioned from itself)
+  const bool sparsified = m_P && pmat() == m_P;
+  const bool guarded = reuse || sparsified;
   if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, PETSC_FALSE));
   if (reuse) {
     // an old hierarchy may serve the new matrix badly: cap its iterations at what a fresh set-up
@@ -352,10 +355,10 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     // a stale preconditioner is no reason to fail: once more with a fresh one
     stats->reuse_fallback = true, reuse = false;
     PetscCall(PetscInfo(m_ksp, "PPE with a reused preconditioner: %s; set up anew and solve again\n", KSPConvergedReasons[stats->reason]));
-    PetscCall(solve_again(ps, m_P ? m_P : m_A, m_P ? PETSC_FALSE : error_if, &wasted, &stats->reason));
+    PetscCall(solve_again(ps, pmat(), sparsified ? PETSC_FALSE : error_if, &wasted, &stats->reason));
   }
   if (m_rest_left > 0) --m_rest_left;
-  if (m_P && stats->reason < 0) {
+  if (sparsified && stats->reason < 0) {
     // the dropped couplings mattered for this system: precondition with the whole matrix, now
     // and for the next m_drop_rest steps (the system changes little from step to step, and each
     // failed attempt costs a solve)

@@ -75,3 +75,20 @@ def test_exact_projection_leaves_no_divergence_behind(tmp_path, exe, ranks):
         change[name] = load_run(str(out)).summary["study_reprojection_change"]
     assert change["method"] > 0.01, change
     assert change["exact"] < 1e-9, change
+
+
+def test_matrix_free_blend_is_the_assembled_one(tmp_path, exe):
+    """The blend (1 - c) L + c D G applied matrix-free (preconditioned from L) and assembled by
+    MatMatMult (solved directly) are the same operator: at c = -1 over 25 steps on 2 ranks the
+    time series agree to the solver's tolerance (rtol 1e-8), while the method's (c = 0) differs
+    by percents."""
+    sets = SETS | {"time.dt": DT, "time.end": 0.1, "output.snapshot_interval": 0, "output.timeseries_interval": 0.02}
+    variants = {"method": [], "free": ["-cpm_study_exact_projection", "-1"],
+                "assembled": ["-cpm_study_exact_projection", "-1", "-cpm_study_exact_projection_pc_operator", "-ppe_pc_type", "lu",
+                              "-ppe_pc_factor_mat_solver_type", "mumps", "-ppe_pc_drop_tol", "0"]}
+    ke = {}
+    for name, extra in variants.items():
+        run_case("hydrostatic", tmp_path / name, 2, sets, extra)
+        ke[name] = load_run(str(tmp_path / name)).series["energy.ke"][1:]
+    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["assembled"])) < 1e-5, ke
+    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["method"])) > 0.01, ke

@@ -75,8 +75,9 @@ public:
   /// fluid rows become (1 - c) L + c D G, D the CPM divergence over the corrected (fluid) velocities
   /// and G the corrector's gradient with the pressure's boundary rules (p = 0 off the unknowns, a
   /// dummy through its wall), so that at c = 1 the corrected velocity meets the source's divergence
-  /// exactly. Wall rows stay. The preconditioner is built from the Laplacian, or from the blended
-  /// operator with pc_operator (D G is near-singular: a direct solve). Collective.
+  /// exactly. Wall rows stay. Applied matrix-free and preconditioned from the Laplacian, or, with
+  /// pc_operator, assembled and preconditioned from itself (D G is near-singular: for a direct
+  /// solve). Collective.
   PetscErrorCode blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                                         const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
                                         Real rho0, Real gx, Real gy, Real c, bool pc_operator, decomp::Halo &halo);
@@ -95,14 +96,35 @@ public:
 
 private:
   Mat op() const { return m_op ? m_op : m_A; } ///< the operator solved with
+  Mat pmat() const { return m_op && m_op_pmat ? m_op : m_P ? m_P : m_A; } ///< the one preconditioned from
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
-  // the study's operators (exact_projection.cpp): the corrector's gradient at the owned fluid
-  // (rows in m_fluid_col's numbering) with the dummies' hydrostatic offsets g0, and the
-  // divergence at the fluid PPE rows (the virtual predictor's share of the source into m_virtual)
+  // the study's operators (exact_projection.cpp): assembled, the corrector's gradient at the owned
+  // fluid (rows in m_fluid_col's numbering) with the dummies' hydrostatic offsets g0, the
+  // divergence at the fluid PPE rows, and their blend into m_op (dg0: D g0 per row); matrix-free,
+  // D G applied to a pressure field (study_apply_dg) inside a MatShell's product
   PetscErrorCode study_gradient(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                                 const boundary::WallState &walls, Real rho0, Real gx, Real gy, PetscInt n_fluid, PetscInt per_row, Mat G[2], Vec g0[2]);
   PetscErrorCode study_divergence(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
-                                  const std::vector<std::uint8_t> &active, Real gx, Real gy, PetscInt n_fluid, PetscInt per_row, Mat D[2]);
+                                  const std::vector<std::uint8_t> &active, PetscInt n_fluid, PetscInt per_row, Mat D[2]);
+  PetscErrorCode study_assembled_blend(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                       const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real rho0, Real gx, Real gy, Real c,
+                                       decomp::Halo &halo, std::vector<Real> &dg0);
+  void study_virtual_share(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                           const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real gx, Real gy);
+  PetscErrorCode study_apply_dg(std::vector<Real> &p, bool offsets, std::vector<Real> &out);
+  static PetscErrorCode study_blend_mult(Mat shell, Vec x, Vec y);
+  /// what the matrix-free product reads: the step's particles, stencils and boundary data (valid
+  /// from blend_exact_projection until the next assembly)
+  struct Shell {
+    const particles::ParticleStore *ps = nullptr;
+    const neighbors::NeighborList *nl = nullptr;
+    const wls::Stencils *st = nullptr;
+    const std::vector<std::uint8_t> *active = nullptr;
+    const boundary::WallState *walls = nullptr;
+    decomp::Halo *halo = nullptr;
+    Real rho0 = 0, gx = 0, gy = 0, c = 0;
+  } m_shell;
+  std::vector<Real> m_sp, m_sgx, m_sgy, m_sdg; ///< the matrix-free product's pressure, gradient and D G
   PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
   /// After a failed attempt (its iterations added to wasted): solve again from the same guess
   /// with a fresh preconditioner built on pmat.
@@ -112,7 +134,6 @@ private:
   Mat m_A = nullptr;
   Mat m_op = nullptr; ///< the study's blended operator (blend_exact_projection), else none
   PetscBool m_op_pmat = PETSC_FALSE; ///< the study's preconditioner from m_op, not from the Laplacian
-  Mat pmat() const { return m_op && m_op_pmat ? m_op : m_P ? m_P : m_A; }
   std::vector<PetscInt> m_fluid_col; ///< the study's global numbering of the fluid, ghosts included
   std::vector<Real> m_virtual;       ///< the study's share of the source from the solids' virtual predictor
   Vec m_b = nullptr, m_x = nullptr;

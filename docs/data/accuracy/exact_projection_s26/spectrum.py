@@ -2,7 +2,8 @@
 the share of a divergence mode that one projection removes is lambda, so the modes with small
 lambda keep their divergence, and every projection adds velocity G L^-1 d for them. Dumps the PPE
 matrices of the first step with -ppe_ksp_view_mat (c = 0: L; c = 1: D G in the fluid rows, the
-wall rows alike), then prints the eigenvalues' range and distribution and the condition numbers.
+wall rows alike), then prints, on the fluid rows, the eigenvalues' range and distribution, the
+entries a row, and the condition numbers.
 Usage: source tools/env.sh; /usr/bin/python3 docs/data/accuracy/exact_projection_s26/spectrum.py OUT"""
 import os
 import subprocess
@@ -25,10 +26,17 @@ from petsc4py import PETSc  # noqa: E402
 
 A = {c: PETSc.Mat().load(PETSc.Viewer().createBinary(os.path.join(OUT, f"A_c{c}.bin"), "r")).convert("dense").getDenseArray().copy() for c in ("0", "1")}
 L, DG = A["0"], A["1"]
-lam = np.linalg.eigvals(DG @ np.linalg.inv(L))
-print(f"rows {L.shape[0]}; eigenvalues of D G L^-1: real part {lam.real.min():.2e} .. {lam.real.max():.4f}, largest |imaginary part| {abs(lam.imag).max():.1e}")
-print("modes with lambda below " + ", ".join(f"{t:g}: {(lam.real < t).sum()}" for t in (0.01, 0.05, 0.1, 0.3, 0.5, 0.9, 0.99)))
+# the wall rows are the same in both (the blend leaves them), so D G L^-1 is block triangular
+# with unit wall rows: its fluid block holds the eigenvalues that say what a projection does
+fluid = np.array([not np.array_equal(L[i], DG[i]) for i in range(L.shape[0])])
+M = (DG @ np.linalg.inv(L))[np.ix_(fluid, fluid)]
+lam = np.linalg.eigvals(M)
+print(f"rows {L.shape[0]}: {fluid.sum()} fluid, {(~fluid).sum()} wall; entries a fluid row: L {np.count_nonzero(L[fluid]) / fluid.sum():.1f}, "
+      f"D G {np.count_nonzero(DG[fluid]) / fluid.sum():.1f}")
+print(f"eigenvalues of D G L^-1 on the fluid rows: real part {lam.real.min():.2e} .. {lam.real.max():.4f}, median {np.median(lam.real):.3f}, "
+      f"largest |imaginary part| {abs(lam.imag).max():.1e}")
+print("fluid modes with lambda below " + ", ".join(f"{t:g}: {(lam.real < t).sum()}" for t in (0.01, 0.05, 0.1, 0.3, 0.5, 0.9, 0.99)))
 print(f"largest |1 - lambda| (divergence kept per projection) {abs(1 - lam).max():.5f}")
 for name, m in (("L", L), ("D G", DG)):
-    s = np.linalg.svd(m, compute_uv=False)
-    print(f"condition number of {name}: {s[0] / s[-1]:.3g}")
+    sv = np.linalg.svd(m, compute_uv=False)
+    print(f"condition number of {name}: {sv[0] / sv[-1]:.3g}")
