@@ -71,10 +71,7 @@ void WallState::dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, 
 {
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if ((Kind)ps.kind[i] != Kind::dummy) continue;
-    const std::ptrdiff_t w = wall_of[i];
-    Real ex, ey;
-    effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    ps.p[i] = (w < 0 || ps.free_surface[w]) ? 0.0 : ps.p[w] + rho * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
+    ps.p[i] = dummy_value(ps, ps.p, i, rho, gx, gy);
   }
 }
 

@@ -159,13 +159,8 @@ PetscErrorCode PpeSolver::study_apply_dg(std::vector<Real> &p, bool offsets, std
   // owners, then the dummies' through their walls (their hydrostatic offsets only if asked: the
   // operator is the linear part, the offsets go to the right-hand side)
   PetscCall(k.halo->update({&p}));
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    if ((Kind)ps.kind[i] != Kind::dummy) continue;
-    const std::ptrdiff_t w = k.walls->wall_of[i];
-    Real ex = 0, ey = 0;
-    if (offsets) k.walls->effective_gravity(ps.body[i], k.gx, k.gy, &ex, &ey);
-    p[i] = (w < 0 || ps.free_surface[w]) ? 0.0 : p[w] + k.rho0 * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
-  }
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if ((Kind)ps.kind[i] == Kind::dummy) p[i] = k.walls->dummy_value(ps, p, i, offsets ? k.rho0 : 0, k.gx, k.gy); // rho 0: no offset
   m_sgx.assign(ps.size(), 0.0), m_sgy.assign(ps.size(), 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (is_fluid(ps, i)) st.gradient(nl, p, i, &m_sgx[i], &m_sgy[i]);

@@ -90,5 +90,6 @@ def test_matrix_free_blend_is_the_assembled_one(tmp_path, exe):
     for name, extra in variants.items():
         run_case("hydrostatic", tmp_path / name, 2, sets, extra)
         ke[name] = load_run(str(tmp_path / name)).series["energy.ke"][1:]
-    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["assembled"])) < 1e-5, ke
-    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["method"])) > 0.01, ke
+    # measured: 4.8e-8 between the two forms, 1.3% from the method
+    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["assembled"])) < 1e-6, ke
+    assert max(abs(a / b - 1) for a, b in zip(ke["free"], ke["method"])) > 0.005, ke

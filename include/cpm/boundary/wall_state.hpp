@@ -37,6 +37,16 @@ public:
                     std::vector<std::uint8_t> &want) const;
   /// \brief p of every local dummy from its wall particle (dry: 0 and unused).
   void dummy_pressure(particles::ParticleStore &ps, Real rho, Real gx, Real gy) const;
+  /// The pressure dummy i takes from the field p: its wall's plus rho (g - a) . (r_i - r_w), 0 if
+  /// its wall is dry or missing (rho = 0: the wall's value alone).
+  Real dummy_value(const particles::ParticleStore &ps, const std::vector<Real> &p, std::size_t i, Real rho, Real gx, Real gy) const
+  {
+    const std::ptrdiff_t w = wall_of[i];
+    if (w < 0 || ps.free_surface[w]) return 0.0;
+    Real ex, ey;
+    effective_gravity(ps.body[i], gx, gy, &ex, &ey);
+    return p[w] + rho * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
+  }
   /// Acceleration of a moving body (the paddle); its walls see g - a in the Neumann condition.
   void set_body_acceleration(int body, Real ax, Real ay);
   /// g - a_body: the body force a solid of this body imposes through dp/dn = rho (g - a) . n.
