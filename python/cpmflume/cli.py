@@ -267,11 +267,15 @@ def cmd_sloshing(args: argparse.Namespace) -> int:
     from .validation import sloshing_period, sloshing_theory
 
     run = open_run(args.run)
+    if args.probe is None:
+        # a surface_mode probe's amplitude if the run has one (the whole surface, not one wall's column)
+        modes = [c for c in run.series if c.endswith(".amplitude")]
+        args.probe = modes[0] if modes else "left.h"
     if args.probe not in run.series:
         raise CLIError("run %s has no column %s (columns: %s)" % (run.path, args.probe, ", ".join(run.series)))
     if args.length <= 0 or args.depth <= 0:
         raise CLIError("--length and --depth must be > 0")
-    level = args.level if args.level is not None else args.depth
+    level = args.level if args.level is not None else (0.0 if args.probe.endswith(".amplitude") else args.depth)
     res = sloshing_period(run, args.probe, level)
     theory = sloshing_theory(args.length, args.depth, g=args.g)
     period = res["period"]
@@ -583,8 +587,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("sloshing", help="first-mode sloshing period against linear theory")
     s.add_argument("run", metavar="RUN")
-    s.add_argument("--probe", default="left.h", help="wall gauge column (default left.h)")
-    s.add_argument("--level", type=float, help="mean water level [m] (default: --depth)")
+    s.add_argument("--probe", help="standing-wave column: a surface_mode probe's NAME.amplitude (the default if the run has one), or a wall gauge (default then left.h)")
+    s.add_argument("--level", type=float, help="mean of the column [m] (default: 0 for an .amplitude, else --depth)")
     s.add_argument("--length", type=float, required=True, help="tank length L [m]")
     s.add_argument("--depth", type=float, required=True, help="still water depth [m]")
     s.add_argument("--g", type=float, default=9.81)

@@ -81,8 +81,11 @@ def sloshing_theory(length: float, depth: float, g: float = 9.81) -> float:
 
 
 def sloshing_period(run: Run, probe: str, mean_level: float) -> Dict[str, float]:
-    """Period from the up- and down-crossings of (eta - mean) at a wall gauge, and the amplitude
-    decay per period from successive crest heights."""
+    """Period from the up- and down-crossings of (eta - mean) of a standing-wave series (a wall
+    gauge, or better a ``surface_mode`` probe's ``.amplitude`` with mean 0), and the amplitude
+    decay per period from a least-squares line through the logarithms of all its crests (one per
+    half period between crossings, parabola-refined): every crest counts, so one noisy crest
+    moves it less than it moves a ratio of two."""
     t = run.series["t"]
     eta = run.series[probe] - mean_level
     s = np.sign(eta)
@@ -92,17 +95,23 @@ def sloshing_period(run: Run, probe: str, mean_level: float) -> Dict[str, float]
         return {"period": float("nan"), "crossings": float(len(crossings))}
     half = np.diff(crossings)
     period = 2 * float(np.median(half))
-    crests = []
-    for k in range(len(idx) - 1):
-        seg = slice(idx[k] + 1, idx[k + 1] + 1)
-        crests.append(float(np.max(np.abs(eta[seg]))))
+    tc, crests = [], []
+    for a, b in zip(idx[:-1], idx[1:]):
+        k = a + 1 + int(np.argmax(np.abs(eta[a + 1:b + 1])))
+        shift, top = 0.0, eta[k]
+        if 0 < k < len(eta) - 1:
+            denom = eta[k - 1] - 2 * eta[k] + eta[k + 1]
+            if denom != 0:
+                shift = float(np.clip(0.5 * (eta[k - 1] - eta[k + 1]) / denom, -0.5, 0.5))
+                top = eta[k] - 0.25 * (eta[k - 1] - eta[k + 1]) * shift
+        tc.append(t[k] + shift * (t[min(k + 1, len(t) - 1)] - t[k]))
+        crests.append(abs(float(top)))
     decay = float("nan")
-    if len(crests) >= 3:
-        c = np.array(crests)
-        # crests alternate sign every half period: compare every other one
-        ratio = c[2:] / c[:-2]
-        decay = float(1 - np.median(ratio))
-    return {"period": period, "crossings": float(len(crossings)), "decay_per_period": decay, "first_crest": crests[0] if crests else float("nan")}
+    if len(crests) >= 3 and min(crests) > 0:
+        rate = float(np.polyfit(tc, np.log(crests), 1)[0])  # 1/s, of the amplitude
+        decay = float(1 - np.exp(rate * period))
+    return {"period": period, "crossings": float(len(crossings)), "decay_per_period": decay, "crests": float(len(crests)),
+            "first_crest": crests[0] if crests else float("nan")}
 
 
 def period_from_energy(run: Run, column: str = "energy.ke") -> Dict[str, float]:

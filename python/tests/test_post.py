@@ -532,6 +532,29 @@ def test_cli_seawall_table_and_plots(tmp_path, capsys):
         assert is_png(str(out / f"{name}.png")), name
 
 
+def test_sloshing_from_a_surface_mode_probe(tmp_path, capsys):
+    """The CLI reads a surface_mode amplitude by default (mean 0), and the decay comes from every
+    crest: 1.5% a period is recovered to 0.1 point through sampling-scale noise."""
+    T = validation.sloshing_theory(1.0, 0.5)
+    t = np.arange(0.0, 6 * T, 0.005)
+    decay = 0.015
+    rate = -np.log(1 - decay) / T
+    rng = np.random.default_rng(3)
+    a = 0.032 * np.exp(-rate * t) * np.cos(2 * np.pi * t / T) + 2e-5 * rng.standard_normal(len(t))
+    d = make_run(tmp_path, "mode", {"t": t, "left.h": 0.5 + 0.9 * a, "mode1.amplitude": a, "mode1.level": np.full(len(t), 0.495)})
+    assert cli.main(["sloshing", d, "--length", "1", "--depth", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "probe mode1.amplitude, mean level 0 m" in out
+    assert _parse("decay per period", out) == pytest.approx(decay, abs=0.001)
+    assert abs(_parse("relative error", out)) < 0.1  # percent
+    # no decay at all reads as none, and a growing wave as a negative decay
+    for want in (0.0, -0.01):
+        r = -np.log(1 - want) / T
+        d2 = make_run(tmp_path, "mode%g" % want, {"t": t, "m.amplitude": 0.03 * np.exp(-r * t) * np.cos(2 * np.pi * t / T)})
+        got = validation.sloshing_period(load_run(d2), "m.amplitude", 0.0)
+        assert got["decay_per_period"] == pytest.approx(want, abs=2e-4), got
+
+
 def test_sloshing_period_survives_a_split_minimum(tmp_path):
     # KE of a standing wave of period 1.18 s peaks twice per period; a particle-scale wiggle at the
     # third minimum splits it into two local minima 8 ms apart (seen in a 2-rank sloshing run)

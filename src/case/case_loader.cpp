@@ -646,8 +646,8 @@ const std::vector<std::string> kPacking = {"iterations", "tolerance", "volumes"}
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution", "per_second"};
 const std::vector<std::string> kOutput = {"dir", "snapshot_interval", "timeseries_interval", "monitor_every", "fields", "compression", "checkpoint_interval",
                                          "checkpoint_wall_interval"};
-const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin", "face", "fraction", "points", "x_min", "x_max"};
-const std::vector<std::string> kProbeTypes = {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup"};
+const std::vector<std::string> kProbeAll = {"name", "type", "point", "x", "width", "direction", "origin", "face", "fraction", "points", "x_min", "x_max", "mode"};
+const std::vector<std::string> kProbeTypes = {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup", "surface_mode"};
 
 std::vector<std::string> probe_keys(int type) {
   switch (type) {
@@ -660,6 +660,7 @@ std::vector<std::string> probe_keys(int type) {
   case 6: return {"name", "type", "face", "points"};
   case 7: return {"name", "type", "x"};
   case 8: return {"name", "type", "x_min", "x_max"};
+  case 9: return {"name", "type", "x_min", "x_max", "mode"};
   default: return kProbeAll;
   }
 }
@@ -1545,6 +1546,13 @@ private:
         if (!(pr.x_max > pr.x_min)) err(n, p + ".x_max", "must be > x_min (" + fmt(pr.x_min) + "), got " + fmt(pr.x_max));
         break;
       }
+      case 9: { // surface_mode
+        const Node *lo = required(f, "x_min"), *hi = required(f, "x_max");
+        const bool ok = lo && hi && number(lo, p + ".x_min", &pr.x_min) && number(hi, p + ".x_max", &pr.x_max);
+        if (ok && !(pr.x_max > pr.x_min)) err(hi, p + ".x_max", "must be > x_min (" + fmt(pr.x_min) + "), got " + fmt(pr.x_max));
+        opt_integer(f, "mode", &pr.mode, 1, 50);
+        break;
+      }
       default: break;
       }
       if (s.flume.enabled && !s.flume.profile.empty()) {
@@ -2000,7 +2008,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "probes:" << (s.probes.empty() ? " []" : "") << "\n";
     for (const auto &p : s.probes) {
       o << "  - name: " << quoted(p.name) << "\n";
-      o << "    type: " << ename(p.type, {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup"}) << "\n";
+      o << "    type: " << ename(p.type, {"front", "column_height", "pressure", "kinetic_energy", "volume", "gauge", "force", "overtopping", "runup", "surface_mode"}) << "\n";
       switch (p.type) {
       case ProbeSpec::Type::front:
         o << "    direction: \"" << ename(p.direction, {"+x", "-x"}) << "\"\n";
@@ -2026,6 +2034,9 @@ std::string to_yaml(const CaseSpec &s) {
           o << "    face: " << quoted(p.face) << "  # " << pts(p.points) << "\n";
         break;
       case ProbeSpec::Type::runup: o << "    x_min: " << num_text(p.x_min) << "\n    x_max: " << num_text(p.x_max) << "\n"; break;
+      case ProbeSpec::Type::surface_mode:
+        o << "    x_min: " << num_text(p.x_min) << "\n    x_max: " << num_text(p.x_max) << "\n    mode: " << p.mode << "\n";
+        break;
       default: break;
       }
     }

@@ -4,6 +4,7 @@
 #include <cpm/case/flume_geometry.hpp>
 #include <cpm/core/events.hpp>
 #include <cpm/probes/probe_set.hpp>
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -87,6 +88,42 @@ void integrate_force(std::vector<std::array<Real, 4>> &sp, Real *fx, Real *fy)
   }
 }
 
+std::size_t mode_fit_size(int modes) { return (std::size_t)(modes + 1) * (modes + 2) / 2 + (modes + 1) + 1; }
+
+void accumulate_mode_fit(const particles::ParticleStore &ps, const casefile::ProbeSpec &p, int modes, Real *sums)
+{
+  // normal equations of y = sum_m c_m cos(m pi xi) over the free-surface fluid particles: the
+  // Gram matrix's upper triangle, then the right-hand side, then the particle count
+  const int nb = modes + 1;
+  Real b[51 * 2 + 1];
+  Real *rhs = sums + nb * (nb + 1) / 2;
+  const Real len = p.x_max - p.x_min;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if ((Kind)ps.kind[i] != Kind::fluid || !ps.free_surface[i] || ps.x[i] < p.x_min || ps.x[i] > p.x_max) continue;
+    const Real xi = (ps.x[i] - p.x_min) / len;
+    for (int m = 0; m < nb; ++m) b[m] = std::cos(m * M_PI * xi);
+    for (int r = 0, k = 0; r < nb; ++r)
+      for (int c = r; c < nb; ++c, ++k) sums[k] += b[r] * b[c];
+    for (int m = 0; m < nb; ++m) rhs[m] += b[m] * ps.y[i];
+    rhs[nb] += 1;
+  }
+}
+
+void solve_mode_fit(const Real *sums, int modes, int mode, Real *amplitude, Real *level)
+{
+  const int nb = modes + 1;
+  const Real *rhs = sums + nb * (nb + 1) / 2;
+  *amplitude = *level = std::numeric_limits<Real>::quiet_NaN();
+  if (rhs[nb] < 2 * nb) return; // too few surface particles to tell the modes apart
+  Eigen::MatrixXd G(nb, nb);
+  Eigen::VectorXd r(nb);
+  for (int i = 0, k = 0; i < nb; ++i)
+    for (int j = i; j < nb; ++j, ++k) G(i, j) = G(j, i) = sums[k];
+  for (int m = 0; m < nb; ++m) r[m] = rhs[m];
+  const Eigen::VectorXd c = G.ldlt().solve(r);
+  *amplitude = c[mode], *level = c[0];
+}
+
 Real lowest_wall_height(const std::vector<casefile::WallSpec> &walls, Real x)
 {
   Real z = std::numeric_limits<Real>::max();
@@ -138,6 +175,10 @@ void ProbeSet::setup(const casefile::CaseSpec &spec, time::Integrator &integ)
       p.line = integ.add_line_counter(ps.x);
       break;
     case Type::runup: add({"z", "x"}); break;
+    case Type::surface_mode:
+      add({"amplitude", "level"});
+      p.modes = std::max(4, 2 * ps.mode);
+      break;
     }
     m_probes.push_back(p);
   }
@@ -164,6 +205,11 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       nbins += nb[q];
     }
   m_bins.assign(nbins, kLowest);
+  std::vector<std::size_t> fit0(np, 0);
+  std::size_t nfit = 0;
+  for (std::size_t q = 0; q < np; ++q)
+    if (m_probes[q].spec.type == Type::surface_mode) fit0[q] = nfit, nfit += mode_fit_size(m_probes[q].modes);
+  m_fit.assign(nfit, 0.0);
   for (std::size_t q = 0; q < np; ++q) {
     const Probe &pr = m_probes[q];
     const ProbeSpec &p = pr.spec;
@@ -215,6 +261,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       break;
     }
     case Type::force: break; // gathered below
+    case Type::surface_mode: accumulate_mode_fit(ps, p, pr.modes, &m_fit[fit0[q]]); break;
     case Type::overtopping: {
       sm[0] = (Real)integ.line_crossings(pr.line), sm[1] = (Real)integ.line_removed(pr.line);
       for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -244,6 +291,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_mx.data(), (int)m_mx.size(), MPIU_REAL, MPI_MAX, comm));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_sums.data(), (int)m_sums.size(), MPIU_REAL, MPI_SUM, comm));
   if (nbins) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_bins.data(), (int)nbins, MPIU_REAL, MPI_MAX, comm));
+  if (nfit) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_fit.data(), (int)nfit, MPIU_REAL, MPI_SUM, comm));
 
   for (std::size_t q = 0; q < np; ++q) {
     Probe &pr = m_probes[q];
@@ -323,6 +371,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       v[0] = mx[0] == kLowest ? 0.0 : mx[0] - (p.has_level ? p.level : 0.0);
       v[1] = mx[0] == kLowest ? 0.0 : mx[1];
       break;
+    case Type::surface_mode: solve_mode_fit(&m_fit[fit0[q]], pr.modes, p.mode, &v[0], &v[1]); break;
     }
   }
   if (!m_sampled) m_max = m_min = m_first = m_values, m_t_max.assign(m_values.size(), t), m_sampled = true;

@@ -876,8 +876,14 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   std::copy(m_x0.begin(), m_x0.end(), ps.x.begin());
   std::copy(m_y0.begin(), m_y0.end(), ps.y.begin());
   m_mid_step = false;
-  for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
+  if (m_position_weight == 0.5) {
+    for (std::size_t i = 0; i < ps.n_owned; ++i)
+      if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
+  } else {
+    const Real b = m_position_weight, a = 1 - b;
+    for (std::size_t i = 0; i < ps.n_owned; ++i)
+      if (is_fluid(ps, i)) ps.x[i] += (a * m_u0[i] + b * ps.u[i]) * dt, ps.y[i] += (a * m_v0[i] + b * ps.v[i]) * dt;
+  }
   if (m_prm.spec.shifting.enabled) {
     PetscCall(m_halo.update({&ps.x, &ps.y, &ps.u, &ps.v}));
     m_jumps.mark(ps);

@@ -8,7 +8,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python")
 from cpmflume import load_run  # noqa: E402
 from cpmflume import plots  # noqa: E402
 from cpmflume.validation import (column_height, dam_break_front, hydrostatic_error, period_from_energy,  # noqa: E402
-                                 sloshing_theory)
+                                 sloshing_period, sloshing_theory)
 
 out, fig = sys.argv[1], sys.argv[2]
 os.makedirs(fig, exist_ok=True)
@@ -45,10 +45,13 @@ files = fine.snapshot_files()
 for k, idx in enumerate((len(files) // 3, 2 * len(files) // 3, -1)):
     plots.plot_snapshot(fine.snapshot(idx), os.path.join(fig, f"dam_break_snapshot_{k}.png"), field="pressure", xlim=(-0.1, 4.1), ylim=(-0.1, 2.1))
 
-print("\n## Sloshing (L = 1 m, h = 0.5 m, ka = 0.1)")
+print("\n## Sloshing (L = 1 m, h = 0.5 m, ka = 0.1): the first mode's amplitude (probe mode1), and from the kinetic energy")
 theory = sloshing_theory(1.0, 0.5)
+w = 2 * np.pi / theory
 for name in ("slosh_l002", "slosh_l001"):
     r = R(name)
-    p = period_from_energy(r)
-    print(f"| {name} | {p['period']:.4f} s | {theory:.4f} s | {100 * (p['period'] - theory) / theory:+.2f}% | {100 * p['decay_per_period']:.1f}% | {cost(r)} |")
-plots.plot_series([R("slosh_l002"), R("slosh_l001")], ["left.h", "energy.ke"], os.path.join(fig, "sloshing.png"), labels=["l0 = 0.02", "l0 = 0.01"])
+    m, p = sloshing_period(r, "mode1.amplitude", 0.0), period_from_energy(r)
+    dt = r.summary["t_end"] / r.summary["steps"]
+    print(f"| {name} | {m['period']:.4f} s | {100 * (m['period'] - theory) / theory:+.2f}% | {100 * m['decay_per_period']:.2f}% | "
+          f"{100 * np.pi * w * dt / 2:.2f}% | {p['period']:.4f} s | {100 * p['decay_per_period']:.1f}% | {cost(r)} |")
+plots.plot_series([R("slosh_l002"), R("slosh_l001")], ["mode1.amplitude", "energy.ke"], os.path.join(fig, "sloshing.png"), labels=["l0 = 0.02", "l0 = 0.01"])

@@ -196,7 +196,7 @@ struct NumericsSpec {
 };
 
 struct ProbeSpec {
-  enum class Type { front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup } type = Type::volume;
+  enum class Type { front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup, surface_mode } type = Type::volume;
   std::string name;
   Point point{0, 0};   ///< pressure: sample point (resolved from face + x/fraction if those are given)
   std::string face;    ///< pressure (on a face), force: a geometry face name
@@ -204,7 +204,8 @@ struct ProbeSpec {
   double level = 0;    ///< still-water level for eta and run-up (flume depth)
   bool has_level = false;
   std::vector<Point> points; ///< force: the face polyline (resolved from face)
-  double x_min = 0, x_max = 0; ///< runup: the shoreline search range
+  double x_min = 0, x_max = 0; ///< runup: the shoreline search range; surface_mode: the tank's length
+  int mode = 1;                ///< surface_mode: n of cos(n pi (x - x_min) / (x_max - x_min))
   double x = 0.0;      ///< column_height, gauge: strip centre; overtopping: crest line; pressure on a face
   double width = 0.0;  ///< column_height: strip width (0: 2 l0)
   enum class Direction { plus_x, minus_x } direction = Direction::plus_x; ///< front: which way

@@ -11,7 +11,10 @@
 ///   overtopping .volume (net volume that crossed the line, counted particle by particle each
 ///     step), .discharge, .landward (volume now landward), .removed (volume removed landward),
 ///     .ke (sum 0.5 m v^2 landward) and .ke_density (its mean 0.5 rho v^2);
-///   runup .z (bed elevation at the most landward wet point, above still water) and .x.
+///   runup .z (bed elevation at the most landward wet point, above still water) and .x;
+///   surface_mode .amplitude and .level: the least-squares fit of the free-surface particles'
+///     heights by sum_m c_m cos(m pi (x - x_min) / L), m = 0 .. max(4, 2 n), L = x_max - x_min:
+///     .amplitude = c_n (the standing wave n of a tank between x_min and x_max), .level = c_0.
 /// sample() is collective (global reductions); the values are the same on every rank.
 #pragma once
 #include <cpm/case/case_spec.hpp>
@@ -36,6 +39,13 @@ void integrate_force(std::vector<std::array<Real, 4>> &samples_s_p_nx_ny, Real *
 /// s; dry samples become air (p = 0), except a face end under water next to two wet samples,
 /// which takes their linear extrapolation (a concave corner's wall particle is flagged dry).
 void fill_face_pressure(std::vector<std::array<Real, 5>> &samples);
+
+/// A surface_mode probe's normal equations over modes 0..modes: the number of sums, their
+/// accumulation over this rank's free-surface fluid particles, and (after the sum over ranks) the
+/// solve for c_mode and c_0 (NaN with fewer than 2 (modes + 1) surface particles).
+std::size_t mode_fit_size(int modes);
+void accumulate_mode_fit(const particles::ParticleStore &ps, const casefile::ProbeSpec &p, int modes, Real *sums);
+void solve_mode_fit(const Real *sums, int modes, int mode, Real *amplitude, Real *level);
 
 /// Height of the lowest non-vertical wall segment under x (the bed of a general geometry).
 Real lowest_wall_height(const std::vector<casefile::WallSpec> &walls, Real x);
@@ -73,6 +83,7 @@ private:
     Real last_volume = 0, last_t = 0;
     Real ke_peak = 0, ke_density_at_peak = 0; ///< overtopping
     std::vector<Real> face_s; ///< force: cumulative arc length at the face vertices
+    int modes = 0;            ///< surface_mode: the highest mode fitted
   };
   std::vector<Probe> m_probes;
   std::vector<casefile::WallSpec> m_walls;
@@ -82,7 +93,7 @@ private:
   Real m_l0 = 0, m_rho = 0, m_g = 9.81, m_top = 0;
   bool m_sampled = false;
   // scratch
-  std::vector<Real> m_bins, m_mx, m_sums;
+  std::vector<Real> m_bins, m_mx, m_sums, m_fit;
   std::vector<std::array<Real, 5>> m_face_local, m_face_all;
 };
 

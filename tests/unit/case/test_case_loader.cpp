@@ -72,6 +72,7 @@ probes:
   - {name: p1, type: pressure, point: [0.3, 0.1]}
   - {name: ke, type: kinetic_energy}
   - {name: vol, type: volume}
+  - {name: slosh3, type: surface_mode, x_min: 0.5, x_max: 2.5, mode: 3}
 output: {dir: "out/rich dir", snapshot_interval: 0.05, timeseries_interval: 0.001, monitor_every: 0}
 petsc:
   ppe:
@@ -171,6 +172,9 @@ void expect_same(const CaseSpec &a, const CaseSpec &b) {
     EXPECT_EQ(p.width, q.width);
     EXPECT_EQ(p.direction, q.direction);
     EXPECT_EQ(p.origin, q.origin);
+    EXPECT_EQ(p.x_min, q.x_min);
+    EXPECT_EQ(p.x_max, q.x_max);
+    EXPECT_EQ(p.mode, q.mode);
   }
   EXPECT_EQ(a.output.dir, b.output.dir);
   EXPECT_EQ(a.output.snapshot_interval, b.output.snapshot_interval);
@@ -278,12 +282,16 @@ TEST(CaseLoader, RichCaseLoads) {
   EXPECT_FALSE(s.numerics.dry_wall_surface);
   EXPECT_EQ(s.numerics.min_neighbors, 12);
   EXPECT_EQ(s.numerics.on_penetration, NumericsSpec::Penetration::reflect);
-  ASSERT_EQ(s.probes.size(), 5u);
+  ASSERT_EQ(s.probes.size(), 6u);
   EXPECT_EQ(s.probes[0].direction, ProbeSpec::Direction::minus_x);
   EXPECT_EQ(s.probes[0].origin, 4.0);
   EXPECT_EQ(s.probes[1].x, 1.7);
   EXPECT_EQ(s.probes[1].width, 0.05);
   EXPECT_EQ(s.probes[3].type, ProbeSpec::Type::kinetic_energy);
+  EXPECT_EQ(s.probes[5].type, ProbeSpec::Type::surface_mode);
+  EXPECT_EQ(s.probes[5].x_min, 0.5);
+  EXPECT_EQ(s.probes[5].x_max, 2.5);
+  EXPECT_EQ(s.probes[5].mode, 3);
   EXPECT_EQ(s.output.dir, "out/rich dir");
   EXPECT_EQ(s.output.monitor_every, 0);
 }
@@ -363,7 +371,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"numerics.source=div", "numerics.source: unknown value 'div' (allowed: divergence, density, mixed)"},
                       BadValue{"numerics.on_penetration=bounce", "numerics.on_penetration: unknown value 'bounce' (allowed: stop, reflect)"},
                       BadValue{"geometry.walls.0.fluid_side=inside", "geometry.walls.0.fluid_side: unknown value 'inside' (allowed: left, right)"},
-                      BadValue{"probes.0.type=presure", "probes.0.type: unknown value 'presure' (allowed: front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup)"},
+                      BadValue{"probes.0.type=presure", "probes.0.type: unknown value 'presure' (allowed: front, column_height, pressure, kinetic_energy, volume, gauge, force, overtopping, runup, surface_mode)"},
                       BadValue{"probes.0={name: f, type: front, direction: +y}", "probes.0.direction: unknown value '+y' (allowed: +x, -x)"},
                       BadValue{"numerics.weight=[mps]", "numerics.weight: expected one of mps, quartic, got a list"},
                       BadValue{"numerics.dry_wall_surface=yes", "numerics.dry_wall_surface: expected a boolean, got 'yes'"},
@@ -396,6 +404,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"numerics.shifting.max_fraction=0.6", "numerics.shifting.max_fraction: must be in [0, 0.5], got 0.6"},
                       BadValue{"numerics.collision.distance_ratio=1", "numerics.collision.distance_ratio: must be in (0, 1), got 1"},
                       BadValue{"numerics.collision.restitution=1.1", "numerics.collision.restitution: must be in [0, 1], got 1.1"},
+                      BadValue{"probes.0={name: m, type: surface_mode, x_min: 0, x_max: 1, mode: 0}", "probes.0.mode: must be in [1, 50], got 0"},
+                      BadValue{"probes.0={name: m, type: surface_mode, x_min: 0, x_max: 1, mode: 1.5}", "probes.0.mode: expected an integer, got '1.5'"},
+                      BadValue{"probes.0={name: m, type: surface_mode, x_min: 1, x_max: 1}", "probes.0.x_max: must be > x_min (1), got 1"},
+                      BadValue{"probes.0={name: m, type: surface_mode, x_max: 1}", "probes.0.x_min: missing required key"},
+                      BadValue{"probes.0={name: m, type: front, mode: 2}", "probes.0.mode: not used by probe type 'front' (allowed: name, type, direction, origin)"},
                       BadValue{"output.snapshot_interval=-1", "output.snapshot_interval: must be >= 0"},
                       BadValue{"output.timeseries_interval=-1", "output.timeseries_interval: must be >= 0"},
                       BadValue{"output.monitor_every=-1", "output.monitor_every: must be >= 0, got -1"},
