@@ -84,6 +84,8 @@ const char *Simulation::study_option_error() const
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
+  if (m_study_exact_region != 0 && m_study_exact_projection == 0) return "-cpm_study_exact_projection_region needs -cpm_study_exact_projection c != 0";
+  if (m_study_exact_region != 0 && m_study_exact_pc_operator) return "-cpm_study_exact_projection_region is for the matrix-free blend (not with _pc_operator)";
   if (m_study_exact_pc_operator && m_study_exact_projection == 0) return "-cpm_study_exact_projection_pc_operator needs -cpm_study_exact_projection c != 0";
   if (relax && !(m_spec.numerics.regularisation_dt > 0)) return "-cpm_study_divergence_per_second needs numerics.regularisation_dt > 0";
   if ((m_study_projections > 1 || relax || m_study_exact_projection != 0) && src == Source::density)
@@ -124,6 +126,10 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsBool("-cpm_study_exact_projection_pc_operator",
                              "study: build the PPE preconditioner from the blended operator, not from L (with -ppe_pc_type lu: D G is near-singular)",
                              "PpeSolver::blend_exact_projection", m_study_exact_pc_operator, &m_study_exact_pc_operator, nullptr));
+  const char *const regions[] = {"all", "surface", "interior"};
+  PetscCall(PetscOptionsEList("-cpm_study_exact_projection_region",
+                              "study: the fluid rows the blend acts on: all, those with a free-surface fluid neighbour (within r_d of the surface), or the others",
+                              "PpeSolver::blend_exact_projection", regions, 3, regions[m_study_exact_region], &m_study_exact_region, nullptr));
   PetscCall(PetscOptionsReal("-cpm_study_position_weight",
                              "study: r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt, the weight b of the corrected velocity in the position update (0.5: the method's "
                              "trapezoid)",
@@ -281,6 +287,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   m_integ.set_jump_ratio(m_jump_ratio);
   m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second, m_study_exact_projection, m_study_exact_pc_operator);
   m_integ.set_position_weight(m_study_position_weight);
+  m_integ.set_blend_region((ppe::PpeSolver::BlendRegion)m_study_exact_region);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
   else PetscCall(restore_particles());

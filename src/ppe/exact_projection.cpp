@@ -188,7 +188,6 @@ PetscErrorCode PpeSolver::study_blend_mult(Mat shell, Vec x, Vec y)
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(shell, &self));
   const particles::ParticleStore &ps = *self->m_shell.ps;
-  const Real c = self->m_shell.c;
   PetscCall(MatMult(self->m_A, x, y));
   self->m_sp.assign(ps.size(), 0.0);
   PetscCall(VecGetArrayRead(x, &xa));
@@ -200,6 +199,7 @@ PetscErrorCode PpeSolver::study_blend_mult(Mat shell, Vec x, Vec y)
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
     const PetscInt r = ps.row[i] - self->m_row_begin;
+    const Real c = self->m_blend[r];
     ya[r] = (1 - c) * ya[r] - c * self->m_sdg[r] / self->m_shell.rho0;
   }
   PetscCall(VecRestoreArray(y, &ya));
@@ -249,13 +249,29 @@ PetscErrorCode PpeSolver::study_assembled_blend(const particles::ParticleStore &
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void PpeSolver::study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region)
+{
+  // the surface rows: a free-surface fluid particle among the neighbours (within r_d), where the
+  // stencils are one-sided and the density term's sum is cut off
+  m_blend.assign(m_n_local, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    bool near_surface = false;
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && !near_surface; ++k) near_surface = is_fluid(ps, nl[k]) && ps.free_surface[nl[k]];
+    const bool in = region == BlendRegion::all || (region == BlendRegion::surface) == near_surface;
+    m_blend[ps.row[i] - m_row_begin] = in ? c : 0.0;
+  }
+}
+
 PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                                                  const std::vector<std::uint8_t> &active, const boundary::WallState &walls,
                                                  const std::vector<Real> &source, Real rho0, Real gx, Real gy, Real c, bool pc_operator,
-                                                 decomp::Halo &halo)
+                                                 decomp::Halo &halo, BlendRegion region)
 {
   PetscFunctionBeginUser;
+  PetscCheck(region == BlendRegion::all || !pc_operator, m_comm, PETSC_ERR_SUP, "the assembled blend acts on every fluid row");
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
+  study_blend_rows(ps, nl, c, region);
   m_op_pmat = pc_operator ? PETSC_TRUE : PETSC_FALSE;
   if (m_op) PetscCall(MatDestroy(&m_op)); // assemble() lets it go too; a second blend must not leak it
   m_shell = {&ps, &nl, &st, &active, &walls, &halo, rho0, gx, gy, c};
@@ -279,7 +295,8 @@ PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore 
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
     const PetscInt r = ps.row[i] - m_row_begin;
-    b[r] = (1 - c) * b[r] + c * (-(source[i] - m_virtual[i]) + dg0[r] / rho0);
+    const Real cr = m_blend[r];
+    b[r] = (1 - cr) * b[r] + cr * (-(source[i] - m_virtual[i]) + dg0[r] / rho0);
   }
   PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));

@@ -556,7 +556,8 @@ PetscErrorCode Integrator::assemble_ppe(Real gx, Real gy)
   PetscFunctionBeginUser;
   PetscCall(m_ppe.assemble(particles, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, gx, gy, wall_row_mode()));
   if (m_exact_projection != 0)
-    PetscCall(m_ppe.blend_exact_projection(particles, m_nl, m_st, m_active, m_walls, m_src, m_prm.rho, gx, gy, m_exact_projection, m_exact_pc_operator, m_halo));
+    PetscCall(m_ppe.blend_exact_projection(particles, m_nl, m_st, m_active, m_walls, m_src, m_prm.rho, gx, gy, m_exact_projection, m_exact_pc_operator, m_halo,
+                                           m_blend_region));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

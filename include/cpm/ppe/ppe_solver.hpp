@@ -78,9 +78,13 @@ public:
   /// exactly. Wall rows stay. Applied matrix-free and preconditioned from the Laplacian, or, with
   /// pc_operator, assembled and preconditioned from itself (D G is near-singular: for a direct
   /// solve). Collective.
+  /// Where the blend acts (-cpm_study_exact_projection_region): every fluid row, only the rows
+  /// with a free-surface fluid neighbour (within r_d of the surface), or only the others.
+  enum class BlendRegion { all, surface, interior };
   PetscErrorCode blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                                         const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
-                                        Real rho0, Real gx, Real gy, Real c, bool pc_operator, decomp::Halo &halo);
+                                        Real rho0, Real gx, Real gy, Real c, bool pc_operator, decomp::Halo &halo,
+                                        BlendRegion region = BlendRegion::all);
   /// \brief Solve with ps.p as the initial guess; owned p updated (unknowns solved, others 0). Collective.
   PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
   /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
@@ -112,6 +116,7 @@ private:
   void study_virtual_share(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                            const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real gx, Real gy);
   PetscErrorCode study_apply_dg(std::vector<Real> &p, bool offsets, std::vector<Real> &out);
+  void study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region); ///< m_blend
   static PetscErrorCode study_blend_mult(Mat shell, Vec x, Vec y);
   /// what the matrix-free product reads: the step's particles, stencils and boundary data (valid
   /// from blend_exact_projection until the next assembly)
@@ -125,6 +130,7 @@ private:
     Real rho0 = 0, gx = 0, gy = 0, c = 0;
   } m_shell;
   std::vector<Real> m_sp, m_sgx, m_sgy, m_sdg; ///< the matrix-free product's pressure, gradient and D G
+  std::vector<Real> m_blend; ///< the blend's fraction per local row (c in its region, else 0)
   PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
   /// After a failed attempt (its iterations added to wasted): solve again from the same guess
   /// with a fresh preconditioner built on pmat.

@@ -128,6 +128,8 @@ public:
   /// Study instrument (-cpm_study_position_weight): the weight b of v^{k+1} in the position
   /// update r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt; the method's trapezoid is b = 1/2.
   void set_position_weight(Real b) { m_position_weight = b; }
+  /// Study instrument (-cpm_study_exact_projection_region): the fluid rows the blend acts on.
+  void set_blend_region(ppe::PpeSolver::BlendRegion r) { m_blend_region = r; }
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
   void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
   Real jump_ratio() const { return m_jumps.ratio(); }
@@ -230,6 +232,7 @@ private:
   Real m_exact_projection = 0; ///< -cpm_study_exact_projection
   bool m_exact_pc_operator = false; ///< -cpm_study_exact_projection_pc_operator
   Real m_position_weight = 0.5;     ///< -cpm_study_position_weight (0.5 is the method)
+  ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
   /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
   PetscErrorCode assemble_ppe(Real gx, Real gy);
   VelocityJumps m_jumps;

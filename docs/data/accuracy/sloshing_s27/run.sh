@@ -26,6 +26,8 @@ jobs=(
   "dt2e-3_cm1 -set time.dt=2e-3 -cpm_study_exact_projection -1"
   "dt1e-3_cm1 -set time.dt=1e-3 -cpm_study_exact_projection -1"
   "dt8e-3_cm1 -set time.dt=8e-3 -cpm_study_exact_projection -1"
+  "dt4e-3_cm1_surface -set time.dt=4e-3 -cpm_study_exact_projection -1 -cpm_study_exact_projection_region surface"
+  "dt4e-3_cm1_interior -set time.dt=4e-3 -cpm_study_exact_projection -1 -cpm_study_exact_projection_region interior"
 )
 i=0
 for j in "${jobs[@]}"; do
