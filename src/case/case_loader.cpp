@@ -1550,7 +1550,7 @@ private:
         const Node *lo = required(f, "x_min"), *hi = required(f, "x_max");
         const bool ok = lo && hi && number(lo, p + ".x_min", &pr.x_min) && number(hi, p + ".x_max", &pr.x_max);
         if (ok && !(pr.x_max > pr.x_min)) err(hi, p + ".x_max", "must be > x_min (" + fmt(pr.x_min) + "), got " + fmt(pr.x_max));
-        opt_integer(f, "mode", &pr.mode, 1, 50);
+        opt_integer(f, "mode", &pr.mode, 1, ProbeSpec::max_mode);
         break;
       }
       default: break;

@@ -95,7 +95,7 @@ void accumulate_mode_fit(const particles::ParticleStore &ps, const casefile::Pro
   // normal equations of y = sum_m c_m cos(m pi xi) over the free-surface fluid particles: the
   // Gram matrix's upper triangle, then the right-hand side, then the particle count
   const int nb = modes + 1;
-  Real b[51 * 2 + 1];
+  Real b[2 * casefile::ProbeSpec::max_mode + 1]; // modes <= max(4, 2 n), n <= max_mode
   Real *rhs = sums + nb * (nb + 1) / 2;
   const Real len = p.x_max - p.x_min;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -146,6 +146,7 @@ void ProbeSet::setup(const casefile::CaseSpec &spec, time::Integrator &integ)
   m_profile = spec.flume.profile;
   m_names.clear();
   m_probes.clear();
+  m_nfit = 0;
   for (const auto &ps : spec.probes) {
     Probe p;
     p.spec = ps;
@@ -178,6 +179,7 @@ void ProbeSet::setup(const casefile::CaseSpec &spec, time::Integrator &integ)
     case Type::surface_mode:
       add({"amplitude", "level"});
       p.modes = std::max(4, 2 * ps.mode);
+      p.fit = m_nfit, m_nfit += mode_fit_size(p.modes);
       break;
     }
     m_probes.push_back(p);
@@ -205,11 +207,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       nbins += nb[q];
     }
   m_bins.assign(nbins, kLowest);
-  std::vector<std::size_t> fit0(np, 0);
-  std::size_t nfit = 0;
-  for (std::size_t q = 0; q < np; ++q)
-    if (m_probes[q].spec.type == Type::surface_mode) fit0[q] = nfit, nfit += mode_fit_size(m_probes[q].modes);
-  m_fit.assign(nfit, 0.0);
+  m_fit.assign(m_nfit, 0.0);
   for (std::size_t q = 0; q < np; ++q) {
     const Probe &pr = m_probes[q];
     const ProbeSpec &p = pr.spec;
@@ -261,7 +259,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       break;
     }
     case Type::force: break; // gathered below
-    case Type::surface_mode: accumulate_mode_fit(ps, p, pr.modes, &m_fit[fit0[q]]); break;
+    case Type::surface_mode: accumulate_mode_fit(ps, p, pr.modes, &m_fit[pr.fit]); break;
     case Type::overtopping: {
       sm[0] = (Real)integ.line_crossings(pr.line), sm[1] = (Real)integ.line_removed(pr.line);
       for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -291,7 +289,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_mx.data(), (int)m_mx.size(), MPIU_REAL, MPI_MAX, comm));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_sums.data(), (int)m_sums.size(), MPIU_REAL, MPI_SUM, comm));
   if (nbins) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_bins.data(), (int)nbins, MPIU_REAL, MPI_MAX, comm));
-  if (nfit) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_fit.data(), (int)nfit, MPIU_REAL, MPI_SUM, comm));
+  if (m_nfit) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_fit.data(), (int)m_nfit, MPIU_REAL, MPI_SUM, comm));
 
   for (std::size_t q = 0; q < np; ++q) {
     Probe &pr = m_probes[q];
@@ -371,7 +369,7 @@ PetscErrorCode ProbeSet::sample(time::Integrator &integ, Real t)
       v[0] = mx[0] == kLowest ? 0.0 : mx[0] - (p.has_level ? p.level : 0.0);
       v[1] = mx[0] == kLowest ? 0.0 : mx[1];
       break;
-    case Type::surface_mode: solve_mode_fit(&m_fit[fit0[q]], pr.modes, p.mode, &v[0], &v[1]); break;
+    case Type::surface_mode: solve_mode_fit(&m_fit[pr.fit], pr.modes, p.mode, &v[0], &v[1]); break;
     }
   }
   if (!m_sampled) m_max = m_min = m_first = m_values, m_t_max.assign(m_values.size(), t), m_sampled = true;

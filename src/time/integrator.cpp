@@ -877,7 +877,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   std::copy(m_x0.begin(), m_x0.end(), ps.x.begin());
   std::copy(m_y0.begin(), m_y0.end(), ps.y.begin());
   m_mid_step = false;
-  if (m_position_weight == 0.5) {
+  if (m_position_weight == 0.5) { // the method, summed as it always was (bitwise)
     for (std::size_t i = 0; i < ps.n_owned; ++i)
       if (is_fluid(ps, i)) ps.x[i] += 0.5 * (m_u0[i] + ps.u[i]) * dt, ps.y[i] += 0.5 * (m_v0[i] + ps.v[i]) * dt;
   } else {

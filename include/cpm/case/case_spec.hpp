@@ -205,7 +205,8 @@ struct ProbeSpec {
   bool has_level = false;
   std::vector<Point> points; ///< force: the face polyline (resolved from face)
   double x_min = 0, x_max = 0; ///< runup: the shoreline search range; surface_mode: the tank's length
-  int mode = 1;                ///< surface_mode: n of cos(n pi (x - x_min) / (x_max - x_min))
+  int mode = 1;                ///< surface_mode: n of cos(n pi (x - x_min) / (x_max - x_min)), 1 .. max_mode
+  static constexpr int max_mode = 50;
   double x = 0.0;      ///< column_height, gauge: strip centre; overtopping: crest line; pressure on a face
   double width = 0.0;  ///< column_height: strip width (0: 2 l0)
   enum class Direction { plus_x, minus_x } direction = Direction::plus_x; ///< front: which way

@@ -84,6 +84,7 @@ private:
     Real ke_peak = 0, ke_density_at_peak = 0; ///< overtopping
     std::vector<Real> face_s; ///< force: cumulative arc length at the face vertices
     int modes = 0;            ///< surface_mode: the highest mode fitted
+    std::size_t fit = 0;      ///< surface_mode: its normal equations' offset in m_fit
   };
   std::vector<Probe> m_probes;
   std::vector<casefile::WallSpec> m_walls;
@@ -94,6 +95,7 @@ private:
   bool m_sampled = false;
   // scratch
   std::vector<Real> m_bins, m_mx, m_sums, m_fit;
+  std::size_t m_nfit = 0; ///< the surface_mode probes' sums, all together
   std::vector<std::array<Real, 5>> m_face_local, m_face_all;
 };
 
