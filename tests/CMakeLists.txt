@@ -28,6 +28,7 @@ cpm_add_unit_test(case case_loader LIBS cpm_case)
 # the shipped case files are loaded from the source tree
 target_compile_definitions(test_case_case_loader PRIVATE CPM_CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
 cpm_add_unit_test(case flume_geometry LIBS cpm_case)
+cpm_add_unit_test(core memory LIBS cpm_core)
 cpm_add_unit_test(wave solitary LIBS cpm_wave)
 cpm_add_unit_test(probes probe_math LIBS cpm_probes)
 cpm_add_unit_test(wls stencil LIBS cpm_wls cpm_geometry)

@@ -150,3 +150,46 @@ def period_from_energy(run: Run, column: str = "energy.ke") -> Dict[str, float]:
         # KE ~ amplitude^2 and peaks twice per period: amplitude decay per period = 1 - (E_{k+2}/E_k)^(1/2)
         decay = float(1 - np.median(np.sqrt(peaks[2:] / peaks[:-2])))
     return {"period": period, "minima": float(len(mins)), "decay_per_period": decay}
+
+
+class SurfaceWaves:
+    """Linear water waves of a tank whose free surface starts perturbed and whose water starts at
+    rest: what the Navier-Stokes equations give for the jittered tank's own initial surface.
+
+    The top row's heights about their mean, taken on the lattice's abscissae (a DCT-II, so that
+    the modes' energies add up to the surface's potential energy), are the amplitudes a_n of the
+    tank's modes cos(n pi x / L); each oscillates at w_n^2 = g k_n tanh(k_n h) and loses its
+    energy at 4 nu k_n^2 (a free surface's viscous damping, Lamb section 348). The kinetic energy
+    is sum_n (rho g a_n^2 L / 4) sin^2(w_n t) exp(-4 nu k_n^2 t), and the surface velocity
+    u = -a w coth(k h) sin(k x) sin(w t), v = a w cos(k x) sin(w t) summed over the modes."""
+
+    def __init__(self, snap: Snapshot, l0: float, length: float, depth: float, rho: float = 1000.0, g: float = 9.81, nu: float = 1e-6):
+        fluid = snap.kind == 0
+        x, y = snap.position[fluid, 0], snap.position[fluid, 1]
+        top = y > y.max() - 0.5 * l0
+        eta = (y[top] - y[top].mean())[np.argsort(x[top])]
+        n = len(eta)
+        self.x = (np.arange(n) + 0.5) * length / n
+        basis = np.cos(np.outer(self.x, np.arange(n)) * np.pi / length)
+        a = np.linalg.solve(basis, eta)
+        self.a = a[1:]
+        self.k = np.arange(1, n) * np.pi / length
+        self.w = np.sqrt(g * self.k * np.tanh(self.k * depth))
+        self.coth = 1.0 / np.tanh(self.k * depth)
+        self.nu, self.rho, self.g, self.length = nu, rho, g, length
+        self.potential_energy = 0.5 * rho * g * float(np.sum(eta ** 2)) * length / n
+
+    def _decay(self, t: float) -> np.ndarray:
+        return np.exp(-2 * self.nu * self.k ** 2 * t)  # of the amplitude
+
+    def kinetic_energy(self, t: float) -> float:
+        return float(np.sum(0.25 * self.rho * self.g * self.a ** 2 * self.length * (np.sin(self.w * t) * self._decay(t)) ** 2))
+
+    def surface_speeds(self, t: float) -> np.ndarray:
+        s = self.a * self.w * np.sin(self.w * t) * self._decay(t)
+        u = -(np.sin(np.outer(self.x, self.k)) * (s * self.coth)).sum(axis=1)
+        v = (np.cos(np.outer(self.x, self.k)) * s).sum(axis=1)
+        return np.hypot(u, v)
+
+    def mean_kinetic_energy(self, t0: float, t1: float, samples: int = 400) -> float:
+        return float(np.mean([self.kinetic_energy(t) for t in np.linspace(t0, t1, samples)]))

@@ -618,3 +618,38 @@ def test_plot_seawall_adds_the_sequence_from_breaker_to_jet(tmp_path):
     names = sorted(os.path.basename(p) for p in written)
     assert {"snapshot_breaker.png", "snapshot_impact.png", "snapshot_lee_jet.png", "snapshot_sequence.png"} <= set(names)
     assert all(is_png(p) for p in written if p.endswith("snapshot_sequence.png"))
+
+
+def _flat_snapshot(xs, ys):
+    """A Snapshot-like record of fluid particles only (what SurfaceWaves reads)."""
+    class S:
+        pass
+    s = S()
+    s.kind = np.zeros(len(xs), dtype=int)
+    s.position = np.column_stack([xs, ys])
+    return s
+
+
+def test_surface_waves_one_mode_is_a_standing_wave():
+    """One mode of amplitude a on the top row of a lattice: its energy is rho g a^2 L / 4, the
+    potential energy of the surface; the kinetic energy is that times sin^2(w t) with
+    w^2 = g k tanh(k h), and the largest surface speed a w coth(k h) a quarter period in."""
+    from cpmflume.validation import SurfaceWaves
+    l0, L, h, a, n = 0.02, 1.0, 0.5, 1e-3, 3
+    x = (np.arange(50) + 0.5) * l0
+    rows = [(xi, yi) for yi in np.arange(5) * l0 for xi in x]
+    top = [(xi, 4 * l0 + a * np.cos(n * np.pi * xi / L)) for xi in x]
+    xs, ys = np.array([p[0] for p in rows[:-50] + top]), np.array([p[1] for p in rows[:-50] + top])
+    waves = SurfaceWaves(_flat_snapshot(xs, ys), l0, L, h, nu=0.0)
+    k = n * np.pi / L
+    w = np.sqrt(9.81 * k * np.tanh(k * h))
+    E = 0.25 * 1000 * 9.81 * a ** 2 * L
+    assert waves.potential_energy == pytest.approx(E, rel=1e-9)
+    assert waves.kinetic_energy(0.0) == pytest.approx(0.0, abs=1e-15)
+    quarter = 0.5 * np.pi / w
+    assert waves.kinetic_energy(quarter) == pytest.approx(E, rel=1e-9)
+    assert waves.mean_kinetic_energy(0.0, 10 * np.pi / w, samples=4001) == pytest.approx(E / 2, rel=1e-3)
+    assert waves.surface_speeds(quarter).max() == pytest.approx(a * w / np.tanh(k * h), rel=1e-3)
+    # viscosity takes the energy at 4 nu k^2
+    damped = SurfaceWaves(_flat_snapshot(xs, ys), l0, L, h, nu=1e-3)
+    assert damped.kinetic_energy(quarter) == pytest.approx(E * np.exp(-4e-3 * k ** 2 * quarter), rel=1e-9)

@@ -5,6 +5,7 @@
 #include <cpm/case/flume_geometry.hpp>
 #include <cpm/core/error.hpp>
 #include <cpm/core/events.hpp>
+#include <cpm/core/memory.hpp>
 #include <cpm/core/version.hpp>
 #include <cpm/geometry/particle_generation.hpp>
 #include <algorithm>
@@ -112,6 +113,8 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
   PetscCall(PetscOptionsString("-restart", "continue from this checkpoint (OUT/checkpoint.h5)", "Simulation::setup", restart, restart, sizeof restart, &has_restart));
   PetscCall(PetscOptionsReal("-cpm_jump_ratio", "report fluid velocity changes within one stage of a step above this many times the fastest fluid speed (0: off)",
                              "Simulation::run", m_jump_ratio, &m_jump_ratio, &m_jump_ratio_set));
+  PetscCall(PetscOptionsBool("-cpm_push_log", "print every wall push (a fluid particle put back to l0/2 from a wall line) as a PUSH line",
+                             "Integrator::keep_off_walls", m_push_log, &m_push_log, nullptr));
   PetscCall(PetscOptionsInt("-cpm_study_projections", "study: projections per step, the corrected velocity projected again N - 1 times (1: the method)",
                             "Integrator::project_again", m_study_projections, &m_study_projections, nullptr));
   const char *const relax_modes[] = {"off", "everywhere", "interior"};
@@ -285,6 +288,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   PetscCallMPI(MPI_Barrier(m_comm));
   m_integ.inject_nan_at_step(m_nan_step);
   m_integ.set_jump_ratio(m_jump_ratio);
+  m_integ.set_push_log(m_push_log);
   m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second, m_study_exact_projection, m_study_exact_pc_operator);
   m_integ.set_position_weight(m_study_position_weight);
   m_integ.set_blend_region((ppe::PpeSolver::BlendRegion)m_study_exact_region);
@@ -844,6 +848,11 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   getrusage(RUSAGE_SELF, &ru);
   double rss = (double)ru.ru_maxrss * 1024.0, rss_sum = 0;
   PetscCallMPI(MPI_Allreduce(&rss, &rss_sum, 1, MPI_DOUBLE, MPI_SUM, m_comm));
+  // the same peak with the libraries' shared pages counted once per job, not once per rank
+  const MemoryReading mem = read_memory();
+  double mem_sums[5] = {mem.hwm, proportional_peak(mem), mem.pss, mem.pss_anon, mem.ok ? 0.0 : 1.0};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, mem_sums, 5, MPI_DOUBLE, MPI_SUM, m_comm));
+  m_memory_json = mem_sums[4] > 0 ? std::string("null") : memory_json(mem_sums);
   long long n_now[3] = {0, 0, 0};
   for (std::size_t i = 0; i < m_integ.particles.n_owned; ++i) ++n_now[(int)m_integ.particles.kind[i]];
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, n_now, 3, MPI_LONG_LONG, MPI_SUM, m_comm));
@@ -855,6 +864,15 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), comm.str(), ppe_solve_time, rss_sum, n_now);
   PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::string Simulation::memory_json(const double sums[4]) const
+{
+  const double n = (double)std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2]);
+  std::ostringstream o;
+  o << "{\"peak_rss_bytes\": " << num(sums[0]) << ", \"peak_proportional_bytes\": " << num(sums[1]) << ", \"proportional_bytes_per_particle\": "
+    << num(sums[1] / n) << ", \"end_pss_bytes\": " << num(sums[2]) << ", \"end_anonymous_bytes\": " << num(sums[3]) << "}";
+  return o.str();
 }
 
 bool Simulation::write_summary_file(double wall_s, const std::string &phases, const std::string &comm, double ppe_solve_time, double rss_sum, const long long n_now[3])
@@ -870,6 +888,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"particle_steps_per_s\": " << num(wall_s > 0 ? m_segment_particle_steps / wall_s : 0) << ",\n";
   js << "  \"particle_steps_per_s_per_core\": " << num(wall_s > 0 ? m_segment_particle_steps / wall_s / m_size : 0) << ",\n";
   js << "  \"memory_bytes_per_particle\": " << num(rss_sum / std::max(1LL, m_counts[0] + m_counts[1] + m_counts[2])) << ",\n";
+  js << "  \"memory\": " << m_memory_json << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0)
      << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks

@@ -163,11 +163,11 @@ PetscErrorCode PpeSolver::study_apply_dg(std::vector<Real> &p, bool offsets, std
     if ((Kind)ps.kind[i] == Kind::dummy) p[i] = k.walls->dummy_value(ps, p, i, offsets ? k.rho0 : 0, k.gx, k.gy); // rho 0: no offset
   m_sgx.assign(ps.size(), 0.0), m_sgy.assign(ps.size(), 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (is_fluid(ps, i)) st.gradient(nl, p, i, &m_sgx[i], &m_sgy[i]);
+    if (m_dg_needed[i]) st.gradient(nl, p, i, &m_sgx[i], &m_sgy[i]);
   PetscCall(k.halo->update({&m_sgx, &m_sgy}));
   out.assign(m_n_local, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
-    if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
+    if (ps.row[i] < 0 || !is_fluid(ps, i) || m_blend[ps.row[i] - m_row_begin] == 0) continue; // an unblended row takes none of it
     Real div = 0;
     for (std::size_t q = nl.begin(i); q < nl.end(i); ++q) {
       if (!(*k.active)[q]) continue;
@@ -200,7 +200,7 @@ PetscErrorCode PpeSolver::study_blend_mult(Mat shell, Vec x, Vec y)
     if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
     const PetscInt r = ps.row[i] - self->m_row_begin;
     const Real c = self->m_blend[r];
-    ya[r] = (1 - c) * ya[r] - c * self->m_sdg[r] / self->m_shell.rho0;
+    if (c != 0) ya[r] = (1 - c) * ya[r] - c * self->m_sdg[r] / self->m_shell.rho0;
   }
   PetscCall(VecRestoreArray(y, &ya));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -249,18 +249,33 @@ PetscErrorCode PpeSolver::study_assembled_blend(const particles::ParticleStore &
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-void PpeSolver::study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region)
+PetscErrorCode PpeSolver::study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region,
+                                           decomp::Halo &halo)
 {
+  PetscFunctionBeginUser;
   // the surface rows: a free-surface fluid particle among the neighbours (within r_d), where the
   // stencils are one-sided and the density term's sum is cut off
   m_blend.assign(m_n_local, 0.0);
+  std::vector<std::uint8_t> blended(ps.size(), 0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0 || !is_fluid(ps, i)) continue;
     bool near_surface = false;
     for (std::size_t k = nl.begin(i); k < nl.end(i) && !near_surface; ++k) near_surface = is_fluid(ps, nl[k]) && ps.free_surface[nl[k]];
-    const bool in = region == BlendRegion::all || (region == BlendRegion::surface) == near_surface;
+    const bool in = c != 0 && (region == BlendRegion::all || (region == BlendRegion::surface) == near_surface);
     m_blend[ps.row[i] - m_row_begin] = in ? c : 0.0;
+    blended[i] = in;
   }
+  // a blended row on another rank reads this rank's gradients through the halo: the ghosts' flags
+  // come from their owners, and the neighbour lists are symmetric within r_d
+  PetscCall(halo.update(blended));
+  m_dg_needed.assign(ps.size(), 0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i)) continue;
+    bool needed = blended[i];
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && !needed; ++k) needed = blended[nl[k]];
+    m_dg_needed[i] = needed;
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
@@ -271,7 +286,7 @@ PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore 
   PetscFunctionBeginUser;
   PetscCheck(region == BlendRegion::all || !pc_operator, m_comm, PETSC_ERR_SUP, "the assembled blend acts on every fluid row");
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
-  study_blend_rows(ps, nl, c, region);
+  PetscCall(study_blend_rows(ps, nl, c, region, halo));
   m_op_pmat = pc_operator ? PETSC_TRUE : PETSC_FALSE;
   if (m_op) PetscCall(MatDestroy(&m_op)); // assemble() lets it go too; a second blend must not leak it
   m_shell = {&ps, &nl, &st, &active, &walls, &halo, rho0, gx, gy, c};

@@ -115,7 +115,7 @@ void Integrator::count_crossings()
     }
 }
 
-void Integrator::keep_off_walls(StepContext &ctx)
+PetscErrorCode Integrator::keep_off_walls(StepContext &ctx)
 {
   // A fluid particle closer than half a spacing to a wall line is put back to that distance and
   // loses its velocity into the wall. Collisions only remove approach speed, so in a thin film on
@@ -125,12 +125,14 @@ void Integrator::keep_off_walls(StepContext &ctx)
   const Real dmin = 0.5 * m_prm.l0, t_end = ctx.t + ctx.dt;
   const Real xe = m_paddle ? m_paddle->position(t_end) - m_paddle_rest : 0.0, u_paddle = m_paddle ? m_paddle->velocity(t_end) : 0.0;
   PetscInt pushes = 0;
+  PetscFunctionBeginUser;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || !has_solid_neighbour(ps, m_nl, i)) continue;
     for (const auto &s0 : m_segments) {
       Real d;
       if (!wall_line_distance(s0, xe, ps.x[i], ps.y[i], &d)) continue;
       if (d < 0 || d >= dmin) continue; // behind the line: check_motion's business
+      if (m_push_log) PetscCall(log_push(ctx, i, s0, d));
       ps.x[i] += (dmin - d) * s0.nx, ps.y[i] += (dmin - d) * s0.ny;
       const Real uw = s0.body == 1 ? u_paddle : 0.0;
       const Real vn = (ps.u[i] - uw) * s0.nx + ps.v[i] * s0.ny;
@@ -139,6 +141,25 @@ void Integrator::keep_off_walls(StepContext &ctx)
     }
   }
   ctx.wall_pushes += pushes; // local; summed over ranks when reported
+  if (m_push_log) PetscCall(PetscSynchronizedFlush(m_comm, PETSC_STDOUT));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Integrator::log_push(const StepContext &ctx, std::size_t i, const geometry::Segment &s, Real d) const
+{
+  const ParticleStore &ps = particles;
+  int n_fluid = 0;
+  for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) n_fluid += is_fluid(ps, m_nl[k]);
+  PetscFunctionBeginUser;
+  // the velocity before the push, relative to the wall, split along the line's normal (into the
+  // fluid) and its tangent
+  const Real uw = s.body == 1 && m_paddle ? m_paddle->velocity(ctx.t + ctx.dt) : 0.0;
+  const Real vn = (ps.u[i] - uw) * s.nx + ps.v[i] * s.ny, vt = -(ps.u[i] - uw) * s.ny + ps.v[i] * s.nx;
+  PetscCall(PetscSynchronizedPrintf(m_comm, "PUSH step %lld t %.6f gid %lld x %.5f y %.5f depth_l0 %.4f vn %.5f vt %.5f surface %d fluid_neighbours %d segment %.4f,%.4f-%.4f,%.4f\n",
+                                    (long long)ctx.step, (double)(ctx.t + ctx.dt), (long long)ps.gid[i], (double)ps.x[i], (double)ps.y[i],
+                                    (double)((0.5 * m_prm.l0 - d) / m_prm.l0), (double)vn, (double)vt, (int)ps.free_surface[i], n_fluid, (double)s.ax,
+                                    (double)s.ay, (double)s.bx, (double)s.by));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 void Integrator::move_bodies(Real t_new, Real dt)
@@ -895,7 +916,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(check_finite(ctx, "velocity or position"));
   move_bodies(ctx.t + dt, dt);
   m_jumps.mark(ps);
-  keep_off_walls(ctx);
+  PetscCall(keep_off_walls(ctx));
   m_jumps.check_since_mark(Stage::wall_push, ps);
   PetscCall(check_motion(ctx));
   count_crossings();

@@ -23,6 +23,11 @@ def test_outputs_and_overrides(tmp_path, exe):
     assert s["ranks"] == 2 and s["status"] == "completed" and s["t_end"] == pytest.approx(0.05)
     assert {"t", "pbottom.p", "energy.ke", "level.h", "volume.volume"} <= set(run.series)
     assert "pbottom.p_max" in s["results"]
+    # memory: the shared libraries' pages counted once per job (Pss) can only lower the RSS sum
+    m, n = s["memory"], sum(s["particles"][k] for k in ("fluid", "wall", "dummy"))
+    assert m["peak_rss_bytes"] == pytest.approx(s["memory_bytes_per_particle"] * n, rel=0.01)
+    assert 0 < m["end_anonymous_bytes"] <= m["end_pss_bytes"] <= m["peak_proportional_bytes"] < m["peak_rss_bytes"]
+    assert m["proportional_bytes_per_particle"] == pytest.approx(m["peak_proportional_bytes"] / n)
     assert (out / "snapshots.xmf").exists() and len(run.snapshot_files()) == 2
     snap = run.snapshot(-1)
     assert len(snap.gid) == sum(s["particles"][k] for k in ("fluid", "wall", "dummy"))
@@ -110,3 +115,25 @@ def test_unwritable_snapshot_fails_on_every_rank_without_hanging(tmp_path, exe):
     proc = run_case("hydrostatic", out, 2, {"resolution.l0": 0.05, "time.end": 0.05}, check=False)
     assert proc.returncode != 0
     assert "cannot write snapshot" in proc.stdout + proc.stderr
+
+
+def test_push_log_lists_every_wall_push(tmp_path, exe):
+    """-cpm_push_log prints one PUSH line per push of keep_off_walls. The tank's floor is raised
+    to 0.6 l0 below the first lattice row and the fluid jittered by +-0.3 l0, so that a third of
+    the bottom row starts inside the l0/2 band: its first step pushes them out, the same ones on
+    1 and 2 ranks, each logged with its depth in the band as the floor's geometry gives it."""
+    l0, floor = 0.02, 0.008
+    sets = {"geometry.walls": f"[{{name: tank, points: [[0, 0.8], [0, {floor}], [1, {floor}], [1, 0.8]], fluid_side: left}}]",
+            "resolution.jitter": 0.3, "output.snapshot_interval": 0}
+    logged = {}
+    for ranks in (1, 2):
+        out = tmp_path / f"np{ranks}"
+        proc = run_case("hydrostatic", out, ranks, sets, ["-cpm_max_steps", "1", "-cpm_push_log"])
+        pushes = [dict(zip(f[1::2], f[2::2])) for f in (line.split() for line in proc.stdout.splitlines() if line.startswith("PUSH "))]
+        assert len(pushes) == load_run(str(out)).summary["wall_pushes"] >= 10  # measured: 15
+        for p in pushes:
+            depth = float(p["depth_l0"])
+            assert 0 < depth < 0.5 and p["segment"] == f"0.0000,{floor:.4f}-1.0000,{floor:.4f}"
+            assert (float(p["y"]) - floor) / l0 == pytest.approx(0.5 - depth, abs=1e-3)
+        logged[ranks] = sorted((p["gid"], p["depth_l0"]) for p in pushes)
+    assert logged[1] == logged[2]

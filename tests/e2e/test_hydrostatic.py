@@ -6,7 +6,7 @@ import pytest
 from conftest import run_case
 
 from cpmflume import load_run
-from cpmflume.validation import hydrostatic_error
+from cpmflume.validation import SurfaceWaves, hydrostatic_error
 
 H, G = 0.5, 9.81
 T_END = 50 * math.sqrt(H / G)
@@ -96,8 +96,27 @@ def test_kinetic_energy_decays(tank, request):
     assert last < first, (first, last)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation (docs/validation.md): from a +-0.1 l0 jitter the surface keeps particle-scale "
-                                      "waves of a few cm/s, above validation.md's max|v| < 1e-3 sqrt(gH)")
+def test_jittered_start_has_the_surface_waves_energy(tank):
+    """The jitter perturbs the free surface (1.1 mm rms at l0 = 0.02): a real potential energy
+    (6.4e-3 J/m) that the water turns into standing waves. For the run's own initial surface,
+    linear wave theory (cpmflume.validation.SurfaceWaves) gives a kinetic energy of 3.1e-3 J/m
+    over 0.2-1 s; the run holds 0.93x that on 1 rank and 0.92x on 2. Later the method feeds it
+    (docs/validation.md section 2); in the first second the level must be the physics', neither
+    damped away nor blown up."""
+    jitter, run, _, _ = tank
+    if not jitter:
+        pytest.skip("lattice case")
+    waves = SurfaceWaves(run.snapshot(0), 0.02, 1.0, H)
+    t, ke = run.series["t"], run.series["energy.ke"]
+    window = (t >= 0.2) & (t <= 1.0)
+    ratio = ke[window].mean() / waves.mean_kinetic_energy(0.2, 1.0)
+    assert 0.7 < ratio < 1.3, ratio
+
+
+@pytest.mark.xfail(strict=True, reason="beyond the physics (docs/validation.md section 2): from a +-0.1 l0 jitter the surface carries "
+                                      "standing waves; linear theory for the run's own initial surface gives surface speeds of 0.06 m/s "
+                                      "over the run's last 0.5 s, 27x validation.md's max|v| < 1e-3 sqrt(gH) (and the run's particles reach "
+                                      "0.2-0.4 m/s)")
 def test_jittered_tank_meets_velocity_criterion(tank):
     jitter, run, err, _ = tank
     if not jitter:

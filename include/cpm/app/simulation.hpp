@@ -94,6 +94,10 @@ private:
   PetscErrorCode monitor(double wall_start);
   PetscErrorCode write_summary(double wall_s);
   /// Rank 0 only; false if the file could not be written.
+  /// summary.json's "memory" (sums over the ranks: peak RSS, the peak with shared pages counted
+  /// proportionally, Pss and its anonymous part at the end)
+  std::string memory_json(const double sums[4]) const;
+  std::string m_memory_json = "null";
   bool write_summary_file(double wall_s, const std::string &phases, const std::string &comm, double ppe_solve_time, double rss_sum, const long long n_now[3]);
 
   MPI_Comm m_comm = PETSC_COMM_WORLD;
@@ -141,6 +145,7 @@ private:
   PetscInt m_kill_in_checkpoint = -1, m_nan_step = -1;
   PetscReal m_jump_ratio = 3; ///< the velocity-jump monitor (time/velocity_jumps.hpp)
   PetscBool m_jump_ratio_set = PETSC_FALSE;
+  PetscBool m_push_log = PETSC_FALSE; ///< -cpm_push_log
   PetscInt m_study_projections = 1;                  ///< -cpm_study_projections (Integrator::set_study)
   PetscInt m_study_divergence_per_second = 0; ///< -cpm_study_divergence_per_second: off, everywhere, interior
   PetscReal m_study_exact_projection = 0;     ///< -cpm_study_exact_projection: the fraction of D G in the fluid rows

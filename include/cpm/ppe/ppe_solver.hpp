@@ -116,7 +116,9 @@ private:
   void study_virtual_share(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                            const std::vector<std::uint8_t> &active, const boundary::WallState &walls, Real gx, Real gy);
   PetscErrorCode study_apply_dg(std::vector<Real> &p, bool offsets, std::vector<Real> &out);
-  void study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region); ///< m_blend
+  /// m_blend, and m_dg_needed: the particles whose gradient a blended row reads (itself and its
+  /// neighbours); the product evaluates G and D only there, so that a region costs its size
+  PetscErrorCode study_blend_rows(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, Real c, BlendRegion region, decomp::Halo &halo);
   static PetscErrorCode study_blend_mult(Mat shell, Vec x, Vec y);
   /// what the matrix-free product reads: the step's particles, stencils and boundary data (valid
   /// from blend_exact_projection until the next assembly)
@@ -131,6 +133,7 @@ private:
   } m_shell;
   std::vector<Real> m_sp, m_sgx, m_sgy, m_sdg; ///< the matrix-free product's pressure, gradient and D G
   std::vector<Real> m_blend; ///< the blend's fraction per local row (c in its region, else 0)
+  std::vector<std::uint8_t> m_dg_needed; ///< per particle (owned and ghost): its gradient enters a blended row
   PetscErrorCode load_guess(const particles::ParticleStore &ps); ///< the current pressures as the initial guess
   /// After a failed attempt (its iterations added to wasted): solve again from the same guess
   /// with a fresh preconditioner built on pmat.

@@ -133,6 +133,9 @@ public:
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
   void set_jump_ratio(Real ratio) { m_jumps.configure(ratio); }
   Real jump_ratio() const { return m_jumps.ratio(); }
+  /// -cpm_push_log: keep_off_walls prints each push (where, how deep in the l0/2 band, the
+  /// approach speed it removed), for finding where a run's wall pushes come from.
+  void set_push_log(bool on) { m_push_log = on; }
   /// Print and count the jumps of the step so far (step() does at its end; after a failed step
   /// the caller does, so the failing step's jumps are seen). Collective; reports a step once.
   PetscErrorCode report_jumps(StepContext &ctx);
@@ -172,7 +175,8 @@ private:
   PetscErrorCode check_motion(StepContext &ctx);
   PetscErrorCode check_finite(const StepContext &ctx, const char *what);
   void move_bodies(Real t_new, Real dt);
-  void keep_off_walls(StepContext &ctx);
+  PetscErrorCode keep_off_walls(StepContext &ctx);
+  PetscErrorCode log_push(const StepContext &ctx, std::size_t i, const geometry::Segment &s, Real d) const;
   void count_crossings();
   void update_density();
   Real number_density(std::size_t i, bool *truncated) const;
@@ -236,6 +240,7 @@ private:
   /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
   PetscErrorCode assemble_ppe(Real gx, Real gy);
   VelocityJumps m_jumps;
+  bool m_push_log = false;
 };
 
 } // namespace cpm::time

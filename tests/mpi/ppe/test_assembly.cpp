@@ -73,8 +73,9 @@ std::map<GlobalId, Real> gather_by_gid(MPI_Comm comm, const std::vector<double> 
   return out;
 }
 
-/// Matrix action on f(gid) = sin(3 gid); returns gid -> (row?, result)
-PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out)
+/// Matrix action on f(gid) = sin(3 gid); returns gid -> (row?, result). With blend, the
+/// operator is the study's (1 - c) L + c D G with c = -1 in the given region.
+PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out, const ppe::PpeSolver::BlendRegion *blend = nullptr)
 {
   PetscFunctionBeginUser;
   auto &ps = integ.particles;
@@ -82,6 +83,9 @@ PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out)
   for (std::size_t i = 0; i < ps.n_owned; ++i) src[i] = std::cos((Real)ps.gid[i]), f[i] = std::sin(3.0 * (Real)ps.gid[i]);
   auto &ppe = integ.ppe_solver();
   PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
+  if (blend)
+    PetscCall(ppe.blend_exact_projection(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, 1000.0, 0.0, -9.81, -1.0, false,
+                                         integ.halo(), *blend));
   PetscCall(ppe.apply(ps, f, y));
   std::vector<double> mine;
   for (std::size_t i = 0; i < ps.n_owned; ++i)
@@ -112,6 +116,41 @@ TEST(Ppe, SameActionOnOneAndAllRanks)
   for (auto &[g, v] : serial) {
     ASSERT_TRUE(parallel.count(g)) << "gid " << g;
     EXPECT_NEAR(parallel[g], v, 1e-12 * scale) << "gid " << g;
+  }
+}
+
+TEST(Ppe, SurfaceBlendIsTheWholeBlendOnItsRowsAtAnyRankCount)
+{
+  // The surface-only blend evaluates D G only where its rows read it (the rows and their
+  // neighbours, across the slab cuts through the halo). Each row's action must then be the
+  // whole blend's (a row within r_d of the surface) or the method's (any other), on one rank and
+  // on all of them.
+  using Region = ppe::PpeSolver::BlendRegion;
+  const auto spec = tank_case();
+  std::map<GlobalId, Real> plain[2], whole[2], surface[2];
+  for (int r = 0; r < 2; ++r) {
+    time::Integrator integ;
+    ASSERT_EQ(make(r ? PETSC_COMM_WORLD : PETSC_COMM_SELF, integ, spec), PETSC_SUCCESS);
+    const Region all = Region::all, near = Region::surface;
+    ASSERT_EQ(action(integ, plain[r]), PETSC_SUCCESS);
+    ASSERT_EQ(action(integ, whole[r], &all), PETSC_SUCCESS);
+    ASSERT_EQ(action(integ, surface[r], &near), PETSC_SUCCESS);
+  }
+  Real scale = 0;
+  for (auto &[g, v] : whole[0]) scale = std::max(scale, std::fabs(v));
+  for (int r = 0; r < 2; ++r) {
+    ASSERT_EQ(surface[r].size(), plain[0].size());
+    std::size_t blended = 0, kept = 0;
+    for (auto &[g, v] : surface[r]) {
+      const bool is_whole = std::fabs(v - whole[r][g]) <= 1e-12 * scale, is_plain = std::fabs(v - plain[r][g]) <= 1e-12 * scale;
+      EXPECT_TRUE(is_whole || is_plain) << "gid " << g << (r ? " on all ranks" : " on one rank");
+      blended += is_whole && !is_plain, kept += is_plain && !is_whole;
+      EXPECT_NEAR(v, surface[0][g], 1e-12 * scale) << "gid " << g;
+    }
+    // the surface band: the 3 particle rows under the free-surface row (which has no PPE row) of
+    // the 15, over the whole width (141 rows)
+    EXPECT_GT(blended, 120u);
+    EXPECT_GT(kept, 400u);
   }
 }
 
