@@ -176,7 +176,7 @@ class SurfaceWaves:
         self.k = np.arange(1, n) * np.pi / length
         self.w = np.sqrt(g * self.k * np.tanh(self.k * depth))
         self.coth = 1.0 / np.tanh(self.k * depth)
-        self.nu, self.rho, self.g, self.length = nu, rho, g, length
+        self.nu, self.rho, self.g, self.length, self.h = nu, rho, g, length, depth
         self.potential_energy = 0.5 * rho * g * float(np.sum(eta ** 2)) * length / n
 
     def _decay(self, t: float) -> np.ndarray:
@@ -185,10 +185,23 @@ class SurfaceWaves:
     def kinetic_energy(self, t: float) -> float:
         return float(np.sum(0.25 * self.rho * self.g * self.a ** 2 * self.length * (np.sin(self.w * t) * self._decay(t)) ** 2))
 
-    def surface_speeds(self, t: float) -> np.ndarray:
+    def surface_speeds(self, t: float, layer: float = 0.0) -> np.ndarray:
+        """The speed at the lattice's abscissae at the surface (layer 0), or averaged over the top
+        `layer` of water (the top row's l0: what a particle of that row, which stands for the
+        water of its cell, moves at; the short modes' motion fades within 1 / k of the surface)."""
         s = self.a * self.w * np.sin(self.w * t) * self._decay(t)
-        u = -(np.sin(np.outer(self.x, self.k)) * (s * self.coth)).sum(axis=1)
-        v = (np.cos(np.outer(self.x, self.k)) * s).sum(axis=1)
+        fu, fv = self.coth, np.ones_like(self.k)
+        if layer > 0:
+            # the depth profiles cosh(k (y + h)) / sinh(k h) of u and sinh(k (y + h)) / sinh(k h)
+            # of v, averaged over -layer < y < 0
+            # (ratios of sinh and cosh written with decaying exponentials: k h reaches the
+            # hundreds at the particle scale)
+            kh, kl = self.k * self.h, self.k * layer
+            below = np.exp(-kl) / (1 - np.exp(-2 * kh))  # e^(b - a) / (1 - e^(-2a)), a = k h, b = k (h - layer)
+            fu = (1 - below * (1 - np.exp(-2 * (kh - kl)))) / kl
+            fv = (self.coth - below * (1 + np.exp(-2 * (kh - kl)))) / kl
+        u = -(np.sin(np.outer(self.x, self.k)) * (s * fu)).sum(axis=1)
+        v = (np.cos(np.outer(self.x, self.k)) * (s * fv)).sum(axis=1)
         return np.hypot(u, v)
 
     def mean_kinetic_energy(self, t0: float, t1: float, samples: int = 400) -> float:

@@ -650,6 +650,10 @@ def test_surface_waves_one_mode_is_a_standing_wave():
     assert waves.kinetic_energy(quarter) == pytest.approx(E, rel=1e-9)
     assert waves.mean_kinetic_energy(0.0, 10 * np.pi / w, samples=4001) == pytest.approx(E / 2, rel=1e-3)
     assert waves.surface_speeds(quarter).max() == pytest.approx(a * w / np.tanh(k * h), rel=1e-3)
+    # over a layer much thinner than 1 / k the speed is the surface's; over the whole depth u
+    # averages to a w / (k h) (the integral of cosh(k (y + h)) is sinh(k h) / k), above v's
+    assert waves.surface_speeds(quarter, layer=1e-6).max() == pytest.approx(a * w / np.tanh(k * h), rel=1e-4)
+    assert waves.surface_speeds(quarter, layer=h).max() == pytest.approx(a * w / (k * h), rel=1e-3)
     # viscosity takes the energy at 4 nu k^2
     damped = SurfaceWaves(_flat_snapshot(xs, ys), l0, L, h, nu=1e-3)
     assert damped.kinetic_energy(quarter) == pytest.approx(E * np.exp(-4e-3 * k ** 2 * quarter), rel=1e-9)

@@ -2,6 +2,7 @@
 from a perfect lattice and from one jittered by +-0.1 l0, at 1 and 2 ranks."""
 import math
 
+import numpy as np
 import pytest
 from conftest import run_case
 
@@ -100,9 +101,10 @@ def test_jittered_start_has_the_surface_waves_energy(tank):
     """The jitter perturbs the free surface (1.1 mm rms at l0 = 0.02): a real potential energy
     (6.4e-3 J/m) that the water turns into standing waves. For the run's own initial surface,
     linear wave theory (cpmflume.validation.SurfaceWaves) gives a kinetic energy of 3.1e-3 J/m
-    over 0.2-1 s; the run holds 0.93x that on 1 rank and 0.92x on 2. Later the method feeds it
+    over 0.2-1 s; the run holds 0.90-0.93x that on 1 rank and 0.92x on 2. Later the method feeds it
     (docs/validation.md section 2); in the first second the level must be the physics', neither
-    damped away nor blown up."""
+    damped away nor blown up, and so must the surface particles' speeds (0.2-1 s: their rms
+    0.96x the theory's over the top row on 1 rank, 1.06x on 2; 0.013-0.015 m/s)."""
     jitter, run, _, _ = tank
     if not jitter:
         pytest.skip("lattice case")
@@ -111,12 +113,22 @@ def test_jittered_start_has_the_surface_waves_energy(tank):
     window = (t >= 0.2) & (t <= 1.0)
     ratio = ke[window].mean() / waves.mean_kinetic_energy(0.2, 1.0)
     assert 0.7 < ratio < 1.3, ratio
+    # and where it is: the free-surface particles move as the theory's top l0 of water (rms over
+    # the snapshots of 0.25-1 s; single instants scatter by +-30% with the modes' phases)
+    speeds = []
+    for i in range(1, len(run.snapshot_files())):
+        snap = run.snapshot(i)
+        if 0.2 <= float(snap.time) <= 1.05:
+            surf = (snap.kind == 0) & (snap.free_surface > 0)
+            mine = np.sqrt(np.mean(np.sum(snap.velocity[surf] ** 2, axis=1)))
+            speeds.append(mine / np.sqrt(np.mean(waves.surface_speeds(float(snap.time), layer=0.02) ** 2)))
+    assert len(speeds) >= 3 and 0.7 < np.mean(speeds) < 1.3, speeds
 
 
 @pytest.mark.xfail(strict=True, reason="beyond the physics (docs/validation.md section 2): from a +-0.1 l0 jitter the surface carries "
-                                      "standing waves; linear theory for the run's own initial surface gives surface speeds of 0.06 m/s "
-                                      "over the run's last 0.5 s, 27x validation.md's max|v| < 1e-3 sqrt(gH) (and the run's particles reach "
-                                      "0.2-0.4 m/s)")
+                                      "standing waves; linear theory for the run's own initial surface moves the top row at up to 0.030 m/s "
+                                      "over the run's last 0.5 s, 14x validation.md's max|v| < 1e-3 sqrt(gH), which the exact solution meets "
+                                      "only from l0 of about 2 mm (the run's particles reach 0.2-0.4 m/s: the method's feed)")
 def test_jittered_tank_meets_velocity_criterion(tank):
     jitter, run, err, _ = tank
     if not jitter:

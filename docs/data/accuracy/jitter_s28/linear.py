@@ -22,9 +22,14 @@ for d in sys.argv[1:]:
     print(f"== {os.path.basename(d.rstrip('/'))}: l0 = {l0}, surface potential energy {waves.potential_energy:.2e} J/m; "
           f"KE over 0.2-1 s: theory {waves.mean_kinetic_energy(0.2, 1.0):.3e}, run {ke[window].mean():.3e} J/m")
     for t0 in (1.0, 5.65, T_RUN - 0.5):
-        peak = max(waves.surface_speeds(q).max() for q in np.linspace(t0, t0 + 0.5, 200))
-        print(f"   theory over {t0:.2f}-{t0 + 0.5:.2f} s: largest surface speed {peak:.3f} m/s, KE {waves.mean_kinetic_energy(t0, t0 + 0.5):.2e} J/m")
-    print("| t (s) | KE theory (J/m) | KE run, +-0.05 s | largest surface speed, theory | largest fluid speed, run | rms surface speed theory / run |")
+        ts = np.linspace(t0, t0 + 0.5, 200)
+        peak = max(waves.surface_speeds(q).max() for q in ts)
+        row = max(waves.surface_speeds(q, layer=l0).max() for q in ts)
+        print(f"   theory over {t0:.2f}-{t0 + 0.5:.2f} s: largest speed at the surface {peak:.3f} m/s, over the top row {row:.3f} m/s, "
+              f"KE {waves.mean_kinetic_energy(t0, t0 + 0.5):.2e} J/m")
+    rms = np.mean([np.sqrt(np.mean(waves.surface_speeds(q, layer=l0) ** 2)) for q in np.linspace(0.2, 1.0, 50)])
+    print(f"   theory: the top row's rms speed over 0.2-1 s {rms:.4f} m/s")
+    print("| t (s) | KE theory (J/m) | KE run, +-0.05 s | largest speed, theory: surface / top row | largest fluid speed, run | rms speed, theory's top row / run's surface particles |")
     print("|---|---|---|---|---|---|")
     for snap in (r.snapshot(i) for i in range(1, len(r.snapshot_files()))):
         ts = float(snap.time)
@@ -34,6 +39,6 @@ for d in sys.argv[1:]:
         fl = snap.kind == 0
         surf = fl & (snap.free_surface > 0)
         speed = np.hypot(snap.velocity[:, 0], snap.velocity[:, 1])
-        theory = waves.surface_speeds(ts)
-        print(f"| {ts:.2f} | {waves.mean_kinetic_energy(ts - 0.05, ts + 0.05):.2e} | {ke[m].mean():.2e} | {theory.max():.3f} | "
-              f"{speed[fl].max():.3f} | {np.sqrt(np.mean(theory ** 2)):.3f} / {np.sqrt(np.mean(speed[surf] ** 2)):.3f} |")
+        theory, top = waves.surface_speeds(ts), waves.surface_speeds(ts, layer=l0)
+        print(f"| {ts:.2f} | {waves.mean_kinetic_energy(ts - 0.05, ts + 0.05):.2e} | {ke[m].mean():.2e} | {theory.max():.3f} / {top.max():.3f} | "
+              f"{speed[fl].max():.3f} | {np.sqrt(np.mean(top ** 2)):.3f} / {np.sqrt(np.mean(speed[surf] ** 2)):.3f} |")
