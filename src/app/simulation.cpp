@@ -115,6 +115,13 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                              "Simulation::run", m_jump_ratio, &m_jump_ratio, &m_jump_ratio_set));
   PetscCall(PetscOptionsBool("-cpm_push_log", "print every wall push (a fluid particle put back to l0/2 from a wall line) as a PUSH line",
                              "Integrator::keep_off_walls", m_push_log, &m_push_log, nullptr));
+  PetscBool lean = PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-cpm_memory_lean",
+                             "return every freed block of 1 MiB or more to the kernel: a lower resident peak (the phases of a step share the "
+                             "memory), paid in page faults every step",
+                             "Simulation::setup", lean, &lean, nullptr));
+  // before the case's arrays exist, so that every large block is served this way
+  if (lean) set_large_block_threshold(1ul << 20);
   PetscCall(PetscOptionsInt("-cpm_study_projections", "study: projections per step, the corrected velocity projected again N - 1 times (1: the method)",
                             "Integrator::project_again", m_study_projections, &m_study_projections, nullptr));
   const char *const relax_modes[] = {"off", "everywhere", "interior"};

@@ -1,8 +1,12 @@
 /// \file memory.cpp
-/// \brief read_memory: /proc/self/status (VmHWM, VmRSS) and /proc/self/smaps_rollup (Pss).
+/// \brief read_memory: /proc/self/status (VmHWM, VmRSS) and /proc/self/smaps_rollup (Pss);
+/// set_large_block_threshold: mallopt.
 #include <cpm/core/memory.hpp>
 #include <cstdio>
 #include <cstring>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace cpm {
 
@@ -35,6 +39,21 @@ MemoryReading read_memory() noexcept
   if (read_kb_fields("/proc/self/smaps_rollup", rollup_keys, rollup, 2) != 2) return m;
   m.ok = true, m.hwm = status[0], m.rss = status[1], m.pss = rollup[0], m.pss_anon = rollup[1];
   return m;
+}
+
+void set_large_block_threshold(unsigned long bytes) noexcept
+{
+#if defined(__GLIBC__)
+  // SuperLU_DIST (which Debian's PETSc links) sets M_MMAP_MAX = 0 and M_TRIM_THRESHOLD = -1 in
+  // a constructor when it is loaded: no block is ever mapped on its own, and the heap is never
+  // trimmed, so nothing freed is returned. glibc's defaults back (65536 maps, a 128 KiB trim
+  // threshold), with a fixed mapping threshold.
+  (void)mallopt(M_MMAP_MAX, 65536);
+  (void)mallopt(M_TRIM_THRESHOLD, 128 * 1024);
+  (void)mallopt(M_MMAP_THRESHOLD, (int)bytes);
+#else
+  (void)bytes;
+#endif
 }
 
 } // namespace cpm

@@ -165,6 +165,7 @@ PetscErrorCode PpeSolver::create_ksp()
   PetscCheck(m_reuse_max == 0 || (type && std::string(type) == PCHYPRE), m_comm, PETSC_ERR_ARG_INCOMP,
              "-ppe_pc_reuse_max needs -ppe_pc_type hypre (got %s): other preconditioners would read the previous step's matrix after it is reassembled",
              type ? type : "none");
+  m_ksp_fresh = true;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -192,16 +193,13 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
 {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
+  PetscCheck(st.lap.size() == nl.size(), m_comm, PETSC_ERR_ORDER, "PPE assembly needs the step's Laplacian stencils (released after the last assembly)");
   // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps a
   // reference until the next KSPSetOperators; nothing reads it before that, and a reused
   // preconditioner is allowed only for hypre, which holds its own copy)
-  PetscInt old_local = -1;
   if (m_op) PetscCall(MatDestroy(&m_op));
-  if (m_A) {
-    PetscCall(MatGetLocalSize(m_A, &old_local, nullptr));
-    PetscCall(MatDestroy(&m_A));
-    if (m_P) PetscCall(MatDestroy(&m_P));
-  }
+  if (m_A) PetscCall(MatDestroy(&m_A));
+  if (m_P) PetscCall(MatDestroy(&m_P));
   m_csr.clear(), m_pcsr.clear();
   m_rhs.assign(m_n_local, 0.0);
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
@@ -267,17 +265,18 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     append_row(e, len, col_lo, col_hi, m_csr, sparsify ? &m_pcsr : nullptr, sparsify ? m_drop_tol * largest_off_diagonal(e, len, self) : 0, self);
     m_rhs[r++] = rhs;
   }
-  if (old_local >= 0) {
-    PetscInt changed = old_local != m_n_local, any = 0;
+  if (m_last_local >= 0) {
+    PetscInt changed = m_last_local != m_n_local, any = 0;
     PetscCallMPI(MPI_Allreduce(&changed, &any, 1, MPIU_INT, MPI_MAX, m_comm));
     // the number of unknowns changes as the free surface moves: a new KSP, as KSPReset does not
     // clear every preconditioner's inner solvers (GAMG's levels kept their old sizes and failed)
-    if (any) {
+    if (any && !m_ksp_fresh) {
       PetscCall(KSPDestroy(&m_ksp));
       PetscCall(create_ksp());
     }
     m_resized = any != 0;
   }
+  m_last_local = m_n_local;
   if (sparsify)
     PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pcsr.di.data(), m_pcsr.dj.data(),
                                              m_pcsr.da.data(), m_pcsr.oi.data(), m_pcsr.oj.data(), m_pcsr.oa.data(), &m_P));
@@ -292,6 +291,22 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   std::copy(m_rhs.begin(), m_rhs.end(), b);
   PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::release_system()
+{
+  PetscFunctionBeginUser;
+  if (m_reuse_max > 0) PetscFunctionReturn(PETSC_SUCCESS);
+  if (m_op) PetscCall(MatDestroy(&m_op));
+  if (m_A) PetscCall(MatDestroy(&m_A));
+  if (m_P) PetscCall(MatDestroy(&m_P));
+  if (m_b) PetscCall(VecDestroy(&m_b));
+  if (m_x) PetscCall(VecDestroy(&m_x));
+  if (!m_ksp_fresh) {
+    PetscCall(KSPDestroy(&m_ksp));
+    PetscCall(create_ksp());
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -348,6 +363,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, std::min(max_it, (PetscInt)std::ceil(m_reuse_growth * m_setup_its))));
   }
   PetscCall(KSPSolve(m_ksp, m_b, m_x));
+  m_ksp_fresh = false;
   PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
   if (reuse) PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
   PetscInt wasted = 0; // iterations of attempts that were given up

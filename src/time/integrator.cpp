@@ -849,6 +849,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     ps.y[i] += (ps.v[i] + m_prm.gy * dt) * dt;
   }
   m_mid_step = true;
+  PetscCall(m_ppe.release_system());
   PetscCall(build_geometry(&ctx));
 
   PetscCall(PetscLogEventBegin(events::predictor, 0, 0, 0, 0));
@@ -859,6 +860,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
 
   PetscCall(assemble_ppe(m_prm.gx, m_prm.gy));
+  if (m_projections == 1) m_st.release_laplacian(); // a repeated projection assembles again
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",

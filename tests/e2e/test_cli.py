@@ -41,6 +41,22 @@ def test_outputs_and_overrides(tmp_path, exe):
     assert json.loads((again / "summary.json").read_text())["steps"] == s["steps"]
 
 
+def test_memory_lean_lowers_the_peak_and_changes_no_result(tmp_path, exe):
+    """-cpm_memory_lean returns freed blocks to the kernel, which the executable's libraries
+    (SuperLU_DIST through PETSc) turn off at load: the Laplacian's coefficients, freed after the
+    PPE assembly, and the preconditioner, freed before the next stencils, then share their pages.
+    Measured on this dam break (54,862 particles): 157.2 against 150.0 MB, 7.2 MB or 130 bytes a
+    particle (docs/performance.md, session 29). The allocator moves no number."""
+    sets = {"resolution.l0": 0.0063, "output.snapshot_interval": 0}
+    runs = {}
+    for name, extra in (("default", []), ("lean", ["-cpm_memory_lean"])):
+        run_case("dam_break", tmp_path / name, 1, sets, extra=["-cpm_max_steps", "4"] + extra)
+        runs[name] = load_run(str(tmp_path / name))
+    drop = runs["default"].summary["memory"]["peak_rss_bytes"] - runs["lean"].summary["memory"]["peak_rss_bytes"]
+    assert drop > 3 * 2 ** 20, f"the peak fell by {drop / 2 ** 20:.1f} MiB"
+    assert (tmp_path / "default" / "timeseries.csv").read_text() == (tmp_path / "lean" / "timeseries.csv").read_text()
+
+
 def test_bad_override_is_refused_before_output(tmp_path, exe):
     out = tmp_path / "never"
     proc = run_case("hydrostatic", out, 1, {"time.ende": 2}, check=False)

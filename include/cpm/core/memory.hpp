@@ -26,4 +26,13 @@ MemoryReading read_memory() noexcept;
 /// peak resident set less the over-count of what other processes also map.
 inline double proportional_peak(const MemoryReading &m) noexcept { return m.hwm - (m.rss - m.pss); }
 
+/// Makes every heap block of at least `bytes` a mapping of its own, returned to the kernel when
+/// freed, and lets glibc trim the heap again (-cpm_memory_lean; nothing off glibc). As loaded,
+/// nothing freed is ever returned: SuperLU_DIST, which Debian's PETSc links, sets M_MMAP_MAX = 0
+/// and M_TRIM_THRESHOLD = -1 in a constructor, so every block comes from the heap and a freed
+/// one stays resident until a later block fits in it. The resident peak then holds at once what
+/// the phases of a step hold in turn (the stencils' Laplacian, freed after the PPE assembly, and
+/// the preconditioner, made after it). Returned pages are faulted in again when they are reused.
+void set_large_block_threshold(unsigned long bytes) noexcept;
+
 } // namespace cpm

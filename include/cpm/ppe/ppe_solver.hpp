@@ -85,6 +85,13 @@ public:
                                         const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
                                         Real rho0, Real gx, Real gy, Real c, bool pc_operator, decomp::Halo &halo,
                                         BlendRegion region = BlendRegion::all);
+  /// \brief Free the last step's system: both matrices (their arrays keep their capacity for
+  /// the next assembly), the vectors, and the KSP with its preconditioner's set-up and Krylov
+  /// vectors (a fresh KSP is made from the options). Called before the next step's stencils are
+  /// built, so that the preconditioner and the stencils' Laplacian, freed after the assembly,
+  /// are not held at once. Nothing with -ppe_pc_reuse_max, whose set-up must outlive the step.
+  /// Collective.
+  PetscErrorCode release_system();
   /// \brief Solve with ps.p as the initial guess; owned p updated (unknowns solved, others 0). Collective.
   PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
   /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
@@ -147,7 +154,9 @@ private:
   std::vector<Real> m_virtual;       ///< the study's share of the source from the solids' virtual predictor
   Vec m_b = nullptr, m_x = nullptr;
   PetscInt m_n_local = 0, m_row_begin = 0;
+  PetscInt m_last_local = -1; ///< the unknowns of the last assembly on this rank (-1: none yet)
   bool m_resized = true;
+  bool m_ksp_fresh = true; ///< the KSP has not been set up since it was made
   // Preconditioner reuse across steps (-ppe_pc_reuse_max N, -ppe_pc_reuse_growth F): the AMG
   // hierarchy of an earlier step preconditions the new matrix while the unknowns keep their
   // number, at most N steps, and until the iterations exceed F times those of the set-up step.

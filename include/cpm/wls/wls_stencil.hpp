@@ -65,6 +65,10 @@ public:
     }
     *fx = a, *fy = b, *gx_ = c, *gy_ = d;
   }
+  /// Frees the Laplacian's coefficients once the step's last reader (the PPE assembly) is done:
+  /// they are a third of the stencils' memory, and the PPE solve that follows needs the room
+  /// (docs/performance.md, memory). The next build() makes them again.
+  void release_laplacian() { std::vector<Real>().swap(lap); }
   Real laplacian(const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i) const noexcept
   {
     Real s = 0;
