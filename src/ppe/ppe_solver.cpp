@@ -192,8 +192,8 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
                                    const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode)
 {
   PetscFunctionBeginUser;
+  PetscCheck(st.lap.size() == nl.size(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "PPE assembly needs the step's Laplacian stencils (released after the last assembly)");
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
-  PetscCheck(st.lap.size() == nl.size(), m_comm, PETSC_ERR_ORDER, "PPE assembly needs the step's Laplacian stencils (released after the last assembly)");
   // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps a
   // reference until the next KSPSetOperators; nothing reads it before that, and a reused
   // preconditioner is allowed only for hypre, which holds its own copy)
@@ -362,8 +362,8 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     // is expected to need times the growth factor, then fall back to a fresh one
     PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, std::min(max_it, (PetscInt)std::ceil(m_reuse_growth * m_setup_its))));
   }
+  m_ksp_fresh = false; // set up from here on, even if the solve fails
   PetscCall(KSPSolve(m_ksp, m_b, m_x));
-  m_ksp_fresh = false;
   PetscCall(KSPGetConvergedReason(m_ksp, &stats->reason));
   if (reuse) PetscCall(KSPSetTolerances(m_ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, max_it));
   PetscInt wasted = 0; // iterations of attempts that were given up

@@ -28,7 +28,7 @@ struct SolveStats {
   bool reused = false;  ///< the preconditioner of an earlier step was used
   bool reuse_fallback = false; ///< a reused preconditioner ran out of iterations and was set up anew
   bool pmat_fallback = false;  ///< the sparsified preconditioning matrix failed; solved again with the whole matrix
-  bool resized = false; ///< the unknowns changed in number on some rank since the last step (KSP reset)
+  bool resized = false; ///< the unknowns changed in number on some rank since the last step (the KSP made anew: no preconditioner reused)
 };
 
 /// How wet wall particles enter the PPE: with the CPM Laplacian row (extrapolate = false), or with

@@ -3,7 +3,9 @@
 #include <cpm/core/memory.hpp>
 #include <gtest/gtest.h>
 #include <cstring>
+#if defined(__GLIBC__)
 #include <malloc.h>
+#endif
 #include <vector>
 
 TEST(Memory, ReadingIsConsistent)
@@ -54,6 +56,9 @@ double resident_after_freeing(std::size_t bytes, double *held)
 
 TEST(Memory, LargeFreedBlocksLeaveTheResidentSet)
 {
+#if !defined(__GLIBC__)
+  GTEST_SKIP() << "mallopt is glibc's";
+#else
   const std::size_t bytes = 32u << 20;
   double held = 0;
   ASSERT_EQ(mallopt(M_MMAP_MAX, 0), 1);
@@ -63,4 +68,5 @@ TEST(Memory, LargeFreedBlocksLeaveTheResidentSet)
   cpm::set_large_block_threshold(1u << 20);
   after = resident_after_freeing(bytes, &held);
   EXPECT_GT(held - after, 0.9 * bytes);
+#endif
 }
