@@ -197,9 +197,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   // the previous matrix uses the arrays below as its storage: let it go first (the KSP keeps a
   // reference until the next KSPSetOperators; nothing reads it before that, and a reused
   // preconditioner is allowed only for hypre, which holds its own copy)
-  if (m_op) PetscCall(MatDestroy(&m_op));
-  if (m_A) PetscCall(MatDestroy(&m_A));
-  if (m_P) PetscCall(MatDestroy(&m_P));
+  PetscCall(destroy_matrices());
   m_csr.clear(), m_pcsr.clear();
   m_rhs.assign(m_n_local, 0.0);
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
@@ -270,10 +268,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     PetscCallMPI(MPI_Allreduce(&changed, &any, 1, MPIU_INT, MPI_MAX, m_comm));
     // the number of unknowns changes as the free surface moves: a new KSP, as KSPReset does not
     // clear every preconditioner's inner solvers (GAMG's levels kept their old sizes and failed)
-    if (any && !m_ksp_fresh) {
-      PetscCall(KSPDestroy(&m_ksp));
-      PetscCall(create_ksp());
-    }
+    if (any && !m_ksp_fresh) PetscCall(renew_ksp());
     m_resized = any != 0;
   }
   m_last_local = m_n_local;
@@ -298,15 +293,27 @@ PetscErrorCode PpeSolver::release_system()
 {
   PetscFunctionBeginUser;
   if (m_reuse_max > 0) PetscFunctionReturn(PETSC_SUCCESS);
-  if (m_op) PetscCall(MatDestroy(&m_op));
-  if (m_A) PetscCall(MatDestroy(&m_A));
-  if (m_P) PetscCall(MatDestroy(&m_P));
-  if (m_b) PetscCall(VecDestroy(&m_b));
-  if (m_x) PetscCall(VecDestroy(&m_x));
-  if (!m_ksp_fresh) {
-    PetscCall(KSPDestroy(&m_ksp));
-    PetscCall(create_ksp());
-  }
+  PetscCall(destroy_matrices());
+  PetscCall(VecDestroy(&m_b));
+  PetscCall(VecDestroy(&m_x));
+  if (!m_ksp_fresh) PetscCall(renew_ksp());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::destroy_matrices()
+{
+  PetscFunctionBeginUser;
+  PetscCall(MatDestroy(&m_op)); // each a no-op on a null matrix
+  PetscCall(MatDestroy(&m_A));
+  PetscCall(MatDestroy(&m_P));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::renew_ksp()
+{
+  PetscFunctionBeginUser;
+  PetscCall(KSPDestroy(&m_ksp));
+  PetscCall(create_ksp());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -109,6 +109,8 @@ private:
   Mat op() const { return m_op ? m_op : m_A; } ///< the operator solved with
   Mat pmat() const { return m_op && m_op_pmat ? m_op : m_P ? m_P : m_A; } ///< the one preconditioned from
   PetscErrorCode create_ksp(); ///< a KSP from the code's defaults and the options database
+  PetscErrorCode renew_ksp();  ///< the KSP destroyed (its set-up and Krylov vectors) and made again
+  PetscErrorCode destroy_matrices(); ///< the last assembly's operator, its study blend and its preconditioning matrix
   // the study's operators (exact_projection.cpp): assembled, the corrector's gradient at the owned
   // fluid (rows in m_fluid_col's numbering) with the dummies' hydrostatic offsets g0, the
   // divergence at the fluid PPE rows, and their blend into m_op (dg0: D g0 per row); matrix-free,
