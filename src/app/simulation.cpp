@@ -410,6 +410,11 @@ PetscErrorCode Simulation::restore_run_state()
   // older checkpoints have no collision counts: the totals then cover this segment only
   m_ctx.collisions_fluid = m_rank == 0 && S.ints.count("collisions_fluid") ? S.ints["collisions_fluid"] : 0;
   m_ctx.collisions_solid = m_rank == 0 && S.ints.count("collisions_solid") ? S.ints["collisions_solid"] : 0;
+  // nor negative-pressure counts (session 30); the most negative value is global, on every rank
+  m_ctx.negative_fluid = m_rank == 0 && S.ints.count("negative_fluid") ? S.ints["negative_fluid"] : 0;
+  m_ctx.negative_solid = m_rank == 0 && S.ints.count("negative_solid") ? S.ints["negative_solid"] : 0;
+  m_ctx.most_negative = S.reals.count("most_negative") ? S.reals["most_negative"] : 0;
+  m_ctx.most_negative_t = S.reals.count("most_negative_t") ? S.reals["most_negative_t"] : 0;
   m_ctx.velocity_jumps = S.ints.count("velocity_jumps") ? (PetscInt)S.ints["velocity_jumps"] : 0; // older checkpoints have none
   // a continuation counts with the first segment's ratio unless told otherwise
   if (!m_jump_ratio_set && S.reals.count("jump_ratio")) m_jump_ratio = S.reals["jump_ratio"], m_integ.set_jump_ratio(m_jump_ratio);
@@ -510,6 +515,23 @@ PetscErrorCode Simulation::open_timeseries()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode Simulation::negative_pressure_totals(const time::StepContext &ctx, NegativePressure *out) const
+{
+  PetscFunctionBeginUser;
+  long long counts[2] = {ctx.negative_fluid, ctx.negative_solid};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
+  // the most negative value and its time from the rank that holds it (ties: the lowest rank)
+  struct {
+    double value;
+    int rank;
+  } mine{(double)ctx.most_negative, m_rank}, least;
+  PetscCallMPI(MPI_Allreduce(&mine, &least, 1, MPI_DOUBLE_INT, MPI_MINLOC, m_comm));
+  double t = (double)ctx.most_negative_t;
+  PetscCallMPI(MPI_Bcast(&t, 1, MPI_DOUBLE, least.rank, m_comm));
+  *out = {counts[0], counts[1], (Real)least.value, (Real)t};
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::vector<long long> &lines_local, io::RunState *st)
 {
   PetscFunctionBeginUser;
@@ -521,6 +543,10 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   long long coll[2] = {ctx.collisions_fluid, ctx.collisions_solid};
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, coll, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
   S.ints["collisions_fluid"] = coll[0], S.ints["collisions_solid"] = coll[1];
+  NegativePressure neg;
+  PetscCall(negative_pressure_totals(ctx, &neg));
+  S.ints["negative_fluid"] = neg.fluid, S.ints["negative_solid"] = neg.solid;
+  S.reals["most_negative"] = neg.most, S.reals["most_negative_t"] = neg.most_t;
   S.strings["case_yaml"] = m_resolved_yaml;
   S.strings["case_file"] = m_spec.source_file;
   S.strings["version"] = version_string, S.strings["git_sha"] = git_sha;
@@ -867,6 +893,7 @@ PetscErrorCode Simulation::write_summary(double wall_s)
   PetscCallMPI(MPI_Allreduce(&pushes, &m_wall_pushes_total, 1, MPI_LONG_LONG, MPI_SUM, m_comm));
   m_collisions_total[0] = m_ctx.collisions_fluid, m_collisions_total[1] = m_ctx.collisions_solid;
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, m_collisions_total, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
+  PetscCall(negative_pressure_totals(m_ctx, &m_negative));
   bool written = true;
   if (m_rank == 0) written = write_summary_file(wall_s, ph.str(), comm.str(), ppe_solve_time, rss_sum, n_now);
   PetscCall(collective_check(m_comm, !written, "cannot write " + m_out + "/summary.json", PETSC_ERR_FILE_WRITE));
@@ -906,6 +933,9 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"cfl_breaches\": " << m_ctx.cfl_breaches << ",\n";
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
   js << "  \"collisions\": {\"fluid_pairs\": " << m_collisions_total[0] << ", \"fluid_solid\": " << m_collisions_total[1] << "},\n";
+  js << "  \"negative_pressure\": {\"clamped\": " << (m_spec.numerics.clamp_negative_pressure ? "true" : "false") << ", \"fluid_particle_steps\": " << m_negative.fluid
+     << ", \"wall_particle_steps\": " << m_negative.solid << ", \"most_negative_pa\": " << num(m_negative.most) << ", \"most_negative_t\": " << num(m_negative.most_t)
+     << "},\n";
   js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
   if (m_ctx.reprojection_change > 0) // only with the study instrument -cpm_study_projections; not checkpointed, so over this segment
     js << "  \"study_reprojection_change\": " << num(m_ctx.reprojection_change / std::max<PetscInt>(1, m_ctx.step - m_step_segment_start)) << ",\n";

@@ -431,6 +431,22 @@ void Integrator::hyperviscous_damping()
   }
 }
 
+void Integrator::clamp_negative_pressure(StepContext &ctx)
+{
+  // Counted with the clamp on or off: a clamped run hides how negative the solution was (the dam
+  // break's surge leaves kPa of it next to the floor each step, docs/validation.md section 3),
+  // an unclamped one lets it act.
+  ParticleStore &ps = particles;
+  const bool clamp = m_prm.spec.clamp_negative_pressure;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    const Real p = ps.p[i];
+    if (!(p < 0)) continue;
+    ++(is_fluid(ps, i) ? ctx.negative_fluid : ctx.negative_solid);
+    if (p < ctx.most_negative) ctx.most_negative = p, ctx.most_negative_t = ctx.t + ctx.dt;
+    if (clamp) ps.p[i] = 0;
+  }
+}
+
 bool Integrator::cuts_sum(std::size_t j, Real r) const
 {
   // without branches: it is asked for every neighbour of every interior row, in no pattern
@@ -875,8 +891,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
       }
   }
   PetscCall(check_finite(ctx, "pressure"));
-  if (m_prm.spec.clamp_negative_pressure)
-    for (std::size_t i = 0; i < ps.n_owned; ++i) ps.p[i] = std::max(ps.p[i], Real(0));
+  clamp_negative_pressure(ctx);
   PetscCall(m_halo.update({&ps.p}));
   m_walls.dummy_pressure(ps, m_prm.rho, m_prm.gx, m_prm.gy);
 

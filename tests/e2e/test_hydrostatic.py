@@ -68,6 +68,9 @@ def test_perfect_lattice_stays_still(tank):
         pytest.skip("the jittered tank is covered by test_jittered_tank_motion")
     assert err["max_speed"] < 1e-3 * math.sqrt(G * H), err
     assert abs(err["surface_level"] - first["surface_level"]) < 0.1 * 0.02
+    # still water never asks the fluid for tension (a wall particle at the waterline may read a
+    # round-off negative: -4e-6 Pa measured)
+    assert run.summary["negative_pressure"]["fluid_particle_steps"] == 0, run.summary["negative_pressure"]
 
 
 def test_jittered_tank_motion(tank):

@@ -71,6 +71,7 @@ def test_same_rank_count_is_bitwise(t2_runs):
     sa = json.loads((t2_runs / "full" / "summary.json").read_text())
     sc = json.loads((t2_runs / "cont2" / "summary.json").read_text())
     assert sa["results"] == sc["results"] and sa["collisions"] == sc["collisions"]
+    assert sa["negative_pressure"] == sc["negative_pressure"]
     assert sc["provenance"]["segment"] == 1 and sc["provenance"]["restarted_from"].endswith("first/checkpoint.h5")
     assert sc["steps"] == 60 and sc["particles"] == sa["particles"]
 
@@ -133,6 +134,9 @@ def test_counters_continue_exactly_through_a_spill(tmp_path):
     # the collision counts (numerics.collision) carry over too, and the spill keeps colliding after the restart
     assert sa["collisions"] == sc["collisions"]
     assert sc["collisions"]["fluid_pairs"] > s_first["collisions"]["fluid_pairs"] > 0
+    # so do the negative-pressure counts (the spill's film goes negative before and after)
+    assert sa["negative_pressure"] == sc["negative_pressure"]
+    assert sc["negative_pressure"]["fluid_particle_steps"] > s_first["negative_pressure"]["fluid_particle_steps"] > 0
     # the continued run's cost is both segments': a report that quoted the last one alone (as the
     # seawall report did for session 15-17's three-segment T2) would understate it
     # (the checkpoint takes the first segment's clock just before its summary does)

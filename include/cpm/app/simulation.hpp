@@ -118,6 +118,12 @@ private:
   long long m_particle_steps = 0, m_segment_particle_steps = 0; ///< all segments / this one (throughput)
   long long m_wall_pushes_total = 0;
   long long m_collisions_total[2] = {0, 0}; ///< fluid pairs, fluid-solid contacts (numerics.collision), summed over ranks
+  /// Negative PPE solutions since the start (Integrator::clamp_negative_pressure), over all ranks.
+  struct NegativePressure {
+    long long fluid = 0, solid = 0;
+    Real most = 0, most_t = 0;
+  } m_negative;
+  PetscErrorCode negative_pressure_totals(const time::StepContext &ctx, NegativePressure *out) const;
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
   long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0;
   long long m_migrated = 0; ///< particles moved between ranks in this segment (communication volume) ///< steps whose PPE changed size on some rank (no preconditioner reuse possible)

@@ -35,6 +35,10 @@ struct StepContext {
   PetscInt cfl_breaches = 0;
   PetscInt wall_pushes = 0;     ///< fluid put back to l0/2 from a wall line, this rank, since the start
   long long collisions_fluid = 0, collisions_solid = 0; ///< fluid-fluid pairs / fluid-solid contacts that collided, this rank, since the start
+  /// Particle-steps whose PPE solution was negative (fluid / wall), this rank, since the start, and
+  /// the most negative value with its time: what numerics.clamp_negative_pressure removes (or, off, lets act)
+  long long negative_fluid = 0, negative_solid = 0;
+  Real most_negative = 0, most_negative_t = 0;
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
@@ -174,6 +178,7 @@ private:
   PetscErrorCode check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad);
   PetscErrorCode check_motion(StepContext &ctx);
   PetscErrorCode check_finite(const StepContext &ctx, const char *what);
+  void clamp_negative_pressure(StepContext &ctx);
   void move_bodies(Real t_new, Real dt);
   PetscErrorCode keep_off_walls(StepContext &ctx);
   PetscErrorCode log_push(const StepContext &ctx, std::size_t i, const geometry::Segment &s, Real d) const;
