@@ -545,7 +545,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["collisions_fluid"] = coll[0], S.ints["collisions_solid"] = coll[1];
   NegativePressure neg;
   PetscCall(negative_pressure_totals(ctx, &neg));
-  S.ints["negative_fluid"] = neg.fluid, S.ints["negative_solid"] = neg.solid;
+  S.ints["negative_fluid"] = neg.fluid, S.ints["negative_solid"] = neg.wall;
   S.reals["most_negative"] = neg.most, S.reals["most_negative_t"] = neg.most_t;
   S.strings["case_yaml"] = m_resolved_yaml;
   S.strings["case_file"] = m_spec.source_file;
@@ -934,7 +934,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"wall_pushes\": " << m_wall_pushes_total << ",\n";
   js << "  \"collisions\": {\"fluid_pairs\": " << m_collisions_total[0] << ", \"fluid_solid\": " << m_collisions_total[1] << "},\n";
   js << "  \"negative_pressure\": {\"clamped\": " << (m_spec.numerics.clamp_negative_pressure ? "true" : "false") << ", \"fluid_particle_steps\": " << m_negative.fluid
-     << ", \"wall_particle_steps\": " << m_negative.solid << ", \"most_negative_pa\": " << num(m_negative.most) << ", \"most_negative_t\": " << num(m_negative.most_t)
+     << ", \"wall_particle_steps\": " << m_negative.wall << ", \"most_negative_pa\": " << num(m_negative.most) << ", \"most_negative_t\": " << num(m_negative.most_t)
      << "},\n";
   js << "  \"velocity_jumps\": {\"ratio\": " << num(m_jump_ratio) << ", \"count\": " << m_ctx.velocity_jumps << "},\n";
   if (m_ctx.reprojection_change > 0) // only with the study instrument -cpm_study_projections; not checkpointed, so over this segment

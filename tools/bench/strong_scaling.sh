@@ -5,6 +5,9 @@
 # step on 2 cores: 16,267 particle-steps/s per core).
 # Usage: tools/bench/strong_scaling.sh STEPS REPEATS CPM_PETSC_ARGS...
 #   e.g. tools/bench/strong_scaling.sh 40 7 -restart T2_L0005/checkpoint.h5   (T2_L0005: performance.md session 29)
+# STEPS is passed as -cpm_max_steps, the last step's number: from a checkpoint written at step k
+# the runs do STEPS - k steps (39 from T2_L0005, written at step 1). The throughput is
+# summary.json's, over the steps run.
 set -euo pipefail
 {
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -14,6 +17,7 @@ steps="$1"; repeats="$2"; shift 2
 bin="${BIN:-$here/build/cpm_petsc}"
 work="$(mktemp -d)"
 machine_line
+echo "runs in $work (left there if one fails)"
 echo "$bin $*, $steps steps, $repeats pairs"
 for r in $(seq 1 "$repeats"); do
   for n in 1 2; do

@@ -75,6 +75,12 @@ public:
   void set_calibration_note(const std::string &json) { m_calibration_note = json; }
 
 private:
+  /// Negative PPE solutions since the start (Integrator::clamp_negative_pressure): particle-steps
+  /// of fluid and of wall rows, and the most negative value with its time.
+  struct NegativePressure {
+    long long fluid = 0, wall = 0;
+    Real most = 0, most_t = 0;
+  };
   PetscErrorCode read_case(int argc, char **argv, bool *input_ok);
   /// the -cpm_study_ options' misuse with this case, or nullptr
   const char *study_option_error() const;
@@ -87,6 +93,8 @@ private:
   /// The run's state for a checkpoint: the given step context and line counters (this rank's),
   /// the probes' memory and the application counters. Collective.
   PetscErrorCode make_state(const time::StepContext &ctx, const std::vector<long long> &lines_local, io::RunState *st);
+  /// ctx's negative-pressure counters summed over the ranks, the most negative value with its time. Collective.
+  PetscErrorCode negative_pressure_totals(const time::StepContext &ctx, NegativePressure *out) const;
   PetscErrorCode checkpoint(const std::string &file, const particles::ParticleStore &ps, const time::StepContext &ctx, const std::vector<long long> &lines_local);
   std::string provenance_json() const;
   Real initial_pressure(const geometry::GeneratedParticle &g) const;
@@ -118,12 +126,7 @@ private:
   long long m_particle_steps = 0, m_segment_particle_steps = 0; ///< all segments / this one (throughput)
   long long m_wall_pushes_total = 0;
   long long m_collisions_total[2] = {0, 0}; ///< fluid pairs, fluid-solid contacts (numerics.collision), summed over ranks
-  /// Negative PPE solutions since the start (Integrator::clamp_negative_pressure), over all ranks.
-  struct NegativePressure {
-    long long fluid = 0, solid = 0;
-    Real most = 0, most_t = 0;
-  } m_negative;
-  PetscErrorCode negative_pressure_totals(const time::StepContext &ctx, NegativePressure *out) const;
+  NegativePressure m_negative; ///< over all ranks, as of the last summary
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
   long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0;
   long long m_migrated = 0; ///< particles moved between ranks in this segment (communication volume) ///< steps whose PPE changed size on some rank (no preconditioner reuse possible)

@@ -35,8 +35,10 @@ struct StepContext {
   PetscInt cfl_breaches = 0;
   PetscInt wall_pushes = 0;     ///< fluid put back to l0/2 from a wall line, this rank, since the start
   long long collisions_fluid = 0, collisions_solid = 0; ///< fluid-fluid pairs / fluid-solid contacts that collided, this rank, since the start
-  /// Particle-steps whose PPE solution was negative (fluid / wall), this rank, since the start, and
-  /// the most negative value with its time: what numerics.clamp_negative_pressure removes (or, off, lets act)
+  /// Particle-steps whose main PPE solution was negative (fluid / wall rows), this rank, since the
+  /// start, and the most negative value with its time: what numerics.clamp_negative_pressure
+  /// removes (or, off, lets act). After a restart rank 0 also holds the carried totals, and every
+  /// rank starts from the global most negative value.
   long long negative_fluid = 0, negative_solid = 0;
   Real most_negative = 0, most_negative_t = 0;
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step

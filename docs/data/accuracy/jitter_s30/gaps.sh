@@ -24,5 +24,5 @@ done
 for v in "$@"; do
   n="${v%%|*}"
   echo "== $n: $(grep -o 'status [a-z_]*' "$out/$n.log")"
-  /usr/bin/python3 "$here/track.py" "$out/$n" 1 | tail -n +2
+  /usr/bin/python3 "$here/track.py" "$out/$n" 1
 done
