@@ -412,7 +412,7 @@ PetscErrorCode Simulation::restore_run_state()
   m_ctx.collisions_solid = m_rank == 0 && S.ints.count("collisions_solid") ? S.ints["collisions_solid"] : 0;
   // nor negative-pressure counts (session 30); the most negative value is global, on every rank
   m_ctx.negative_fluid = m_rank == 0 && S.ints.count("negative_fluid") ? S.ints["negative_fluid"] : 0;
-  m_ctx.negative_solid = m_rank == 0 && S.ints.count("negative_solid") ? S.ints["negative_solid"] : 0;
+  m_ctx.negative_wall = m_rank == 0 && S.ints.count("negative_wall") ? S.ints["negative_wall"] : 0;
   m_ctx.most_negative = S.reals.count("most_negative") ? S.reals["most_negative"] : 0;
   m_ctx.most_negative_t = S.reals.count("most_negative_t") ? S.reals["most_negative_t"] : 0;
   m_ctx.velocity_jumps = S.ints.count("velocity_jumps") ? (PetscInt)S.ints["velocity_jumps"] : 0; // older checkpoints have none
@@ -518,7 +518,7 @@ PetscErrorCode Simulation::open_timeseries()
 PetscErrorCode Simulation::negative_pressure_totals(const time::StepContext &ctx, NegativePressure *out) const
 {
   PetscFunctionBeginUser;
-  long long counts[2] = {ctx.negative_fluid, ctx.negative_solid};
+  long long counts[2] = {ctx.negative_fluid, ctx.negative_wall};
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_LONG_LONG, MPI_SUM, m_comm));
   // the most negative value and its time from the rank that holds it (ties: the lowest rank)
   struct {
@@ -545,7 +545,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["collisions_fluid"] = coll[0], S.ints["collisions_solid"] = coll[1];
   NegativePressure neg;
   PetscCall(negative_pressure_totals(ctx, &neg));
-  S.ints["negative_fluid"] = neg.fluid, S.ints["negative_solid"] = neg.wall;
+  S.ints["negative_fluid"] = neg.fluid, S.ints["negative_wall"] = neg.wall;
   S.reals["most_negative"] = neg.most, S.reals["most_negative_t"] = neg.most_t;
   S.strings["case_yaml"] = m_resolved_yaml;
   S.strings["case_file"] = m_spec.source_file;

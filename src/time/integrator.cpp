@@ -441,7 +441,7 @@ void Integrator::clamp_negative_pressure(StepContext &ctx)
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     const Real p = ps.p[i];
     if (!(p < 0)) continue;
-    ++(is_fluid(ps, i) ? ctx.negative_fluid : ctx.negative_solid);
+    ++(is_fluid(ps, i) ? ctx.negative_fluid : ctx.negative_wall);
     if (p < ctx.most_negative) ctx.most_negative = p, ctx.most_negative_t = ctx.t + ctx.dt;
     if (clamp) ps.p[i] = 0;
   }

@@ -39,7 +39,7 @@ struct StepContext {
   /// start, and the most negative value with its time: what numerics.clamp_negative_pressure
   /// removes (or, off, lets act). After a restart rank 0 also holds the carried totals, and every
   /// rank starts from the global most negative value.
-  long long negative_fluid = 0, negative_solid = 0;
+  long long negative_fluid = 0, negative_wall = 0;
   Real most_negative = 0, most_negative_t = 0;
   PetscInt surface_fallbacks = 0;  ///< fluid off the surface without a 2nd-order stencil (made p = 0) this step
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
