@@ -82,6 +82,9 @@ const char *Simulation::study_option_error() const
   const bool relax = m_study_divergence_per_second != 0;
   if (!(m_study_exact_projection >= -1 && m_study_exact_projection <= 1)) return "-cpm_study_exact_projection must be in [-1, 1] (the fraction of D G in the PPE's fluid rows)";
   if (!(m_study_position_weight >= 0 && m_study_position_weight <= 1)) return "-cpm_study_position_weight must be in [0, 1] (the weight of the corrected velocity in the position update)";
+  if (!(m_study_surface_extrapolation >= 0)) return "-cpm_study_surface_extrapolation must be >= 0 (the extrapolation distance in l0; 0: the method)";
+  if (m_study_surface_extrapolation > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
+    return "-cpm_study_surface_extrapolation is not combined with -cpm_study_exact_projection or -cpm_study_projections";
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
@@ -144,6 +147,10 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                              "study: r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt, the weight b of the corrected velocity in the position update (0.5: the method's "
                              "trapezoid)",
                              "Integrator::step", m_study_position_weight, &m_study_position_weight, nullptr));
+  PetscCall(PetscOptionsReal("-cpm_study_surface_extrapolation",
+                             "study: the free surface's fluid particles get the PPE row p + d n . grad p = 0, the pressure zero at d = D l0 beyond the particle "
+                             "along its outward normal (0: the method's p = 0)",
+                             "Integrator::surface_normals", m_study_surface_extrapolation, &m_study_surface_extrapolation, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -298,6 +305,7 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   m_integ.set_push_log(m_push_log);
   m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second, m_study_exact_projection, m_study_exact_pc_operator);
   m_integ.set_position_weight(m_study_position_weight);
+  m_integ.set_surface_extrapolation(m_study_surface_extrapolation);
   m_integ.set_blend_region((ppe::PpeSolver::BlendRegion)m_study_exact_region);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());

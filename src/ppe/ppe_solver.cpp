@@ -175,7 +175,7 @@ PetscErrorCode PpeSolver::number_rows(particles::ParticleStore &ps, const wls::S
   PetscInt n = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     const auto k = (Kind)ps.kind[i];
-    const bool unknown = k != Kind::dummy && !ps.free_surface[i] && st.order[i] == wls::order_second;
+    const bool unknown = (k != Kind::dummy && !ps.free_surface[i] && st.order[i] == wls::order_second) || surface_unknown(ps, st, i);
     ps.row[i] = unknown ? n++ : -1;
   }
   m_n_local = n;
@@ -219,7 +219,9 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     Real diag = 0, rhs = -source[i];
     Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
     walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
+    if (m_surf_depth && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
+      len = surface_row(ps, nl, st, walls, i, inv_rho[i], rho0, gx, gy, e, &diag, &rhs);
+    } else if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
       // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
       Real wsum = 0, scale = 0;
       for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) scale = std::max(scale, std::fabs(st.lap[k] * inv_rho[i]));
@@ -287,6 +289,44 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscCall(VecRestoreArray(m_b, &b));
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool PpeSolver::surface_unknown(const particles::ParticleStore &ps, const wls::Stencils &st, std::size_t i) const
+{
+  return m_surf_depth && (Kind)ps.kind[i] == Kind::fluid && ps.free_surface[i] && st.order[i] != wls::order_none && (*m_surf_depth)[i] > 0;
+}
+
+std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
+                                   const boundary::WallState &walls, std::size_t i, Real inv_rho, Real rho0, Real gx, Real gy, RowEntry *e, Real *diag,
+                                   Real *rhs) const
+{
+  // p_i + d n . sum_j g_ij (p_j - p_i) = 0 with c_ij = d n . g_ij: p_i (1 - sum c) + sum c p_j = 0,
+  // a dummy's p_j its wall's plus the hydrostatic offset (as in the Laplacian rows). Scaled like a
+  // lattice Laplacian row, about 8 / (rho l0^2), so that the system stays balanced for AMG.
+  const Real d = (*m_surf_depth)[i], nx = (*m_surf_nx)[i], ny = (*m_surf_ny)[i];
+  const Real s = 8 * inv_rho / (m_l0 * m_l0);
+  std::size_t len = 0;
+  Real sum_c = 0, b = 0;
+  for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+    const Real c = d * (nx * st.gx[k] + ny * st.gy[k]);
+    if (c == 0) continue;
+    const std::size_t j = nl[k];
+    sum_c += c;
+    if ((Kind)ps.kind[j] == Kind::dummy) {
+      const std::ptrdiff_t w = walls.wall_of[j];
+      if (w < 0 || ps.free_surface[w]) continue; // a dry wall's dummy is air: p = 0
+      Real ex, ey;
+      walls.effective_gravity(ps.body[j], gx, gy, &ex, &ey);
+      b -= c * rho0 * (ex * (ps.x[j] - ps.x[w]) + ey * (ps.y[j] - ps.y[w]));
+      if (ps.row[w] >= 0) e[len++] = {ps.row[w], s * c};
+    } else if (ps.row[j] >= 0) {
+      e[len++] = {ps.row[j], s * c};
+    }
+  }
+  // a fit whose pressure would rise outwards (sum c > 0) cannot be extrapolated: the method's p = 0
+  if (!(sum_c <= 0)) len = 0, sum_c = 0, b = 0;
+  *diag = s * (1 - sum_c), *rhs = s * b;
+  return len;
 }
 
 PetscErrorCode PpeSolver::release_system()

@@ -336,8 +336,37 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
     ctx->sparse_surface = counts[5];
     PetscCall(check_fallbacks(*ctx, counts[3], counts[4], first_bad));
   }
+  if (m_surface_distance > 0) surface_normals();
   PetscCall(m_ppe.number_rows(ps, m_st, m_halo));
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+void Integrator::surface_normals()
+{
+  // The outward normal is the number density's gradient, reversed, over the fluid and the wet
+  // solids (a dry wall and its dummies are air to the PPE; counted as matter they would tilt a
+  // corner particle's normal away from the wall). The distance is the same for every surface
+  // particle: one taken from the surface particles' local mean line (deeper for a particle sunk
+  // below it) was measured to be unstable, as it gives the shortest surface wave the opposite
+  // sign in the pressure (docs/validation.md section 2).
+  ParticleStore &ps = particles;
+  const Real d = m_surface_distance * m_prm.l0;
+  m_surf_d.assign(ps.n_owned, 0.0), m_surf_nx.assign(ps.n_owned, 0.0), m_surf_ny.assign(ps.n_owned, 0.0);
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (!is_fluid(ps, i) || !ps.free_surface[i]) continue;
+    Real cx = 0, cy = 0;
+    for (std::size_t k = m_nl.begin(i); k < m_nl.end(i); ++k) {
+      const std::size_t j = m_nl[k];
+      if (!is_fluid(ps, j) && ps.free_surface[j]) continue;
+      const Real dx = ps.x[i] - ps.x[j], dy = ps.y[i] - ps.y[j];
+      const Real g = m_kernel.grad_over_r(dist(dx, dy));
+      cx += g * dx, cy += g * dy;
+    }
+    const Real c = dist(cx, cy);
+    if (!(c > 0)) continue;
+    m_surf_d[i] = d, m_surf_nx[i] = -cx / c, m_surf_ny[i] = -cy / c;
+  }
+  m_ppe.set_surface_extrapolation(&m_surf_d, &m_surf_nx, &m_surf_ny, m_prm.l0);
 }
 
 PetscErrorCode Integrator::check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad)

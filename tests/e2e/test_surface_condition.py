@@ -1,0 +1,66 @@
+"""The free-surface pressure condition as a study (docs/validation.md section 2):
+-cpm_study_surface_extrapolation D gives every free-surface fluid particle the PPE row
+p + d n . grad p = 0 (the pressure zero at d = D l0 beyond it along its outward normal) instead of
+the method's p = 0 at its centre."""
+import math
+
+import numpy as np
+import pytest
+from conftest import run_case
+
+from cpmflume import load_run
+
+H, G, RHO = 0.5, 9.81, 1000.0
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
+    """On a still lattice the row is exact where the normal is vertical (the gradient of a linear
+    field is): the surface particles hold rho g d and the water below rho g (y_top + d - y), the
+    method's field shifted by the constant rho g d (a gauge: the tank stays still). The two corner
+    particles' normals lean 0.5 degrees (the wall's particles and dummies are not the fluid's
+    mirror), so they hold rho g d cos(0.0096) (measured 0.009 Pa low at l0 = 0.04). A normal of the
+    wrong sign gives -rho g d, which the clamp makes 0, and a depth not carried into the row 0:
+    errors of 196 Pa."""
+    l0, D = 0.04, 0.5
+    run_case("hydrostatic", tmp_path, ranks, {"resolution.l0": l0, "time.end": 0.2, "output.snapshot_interval": 0.2},
+             ["-cpm_study_surface_extrapolation", str(D)])
+    run = load_run(str(tmp_path))
+    assert run.summary["status"] == "completed"
+    snap = run.snapshot(-1)
+    fluid = snap.kind == 0
+    surface = fluid & (snap.free_surface > 0)
+    y = snap.position[:, 1]
+    top = y[surface].mean()
+    scale = RHO * G * H
+    assert surface.sum() == round(1.0 / l0) - 1  # the top row, nothing else
+    assert np.abs(snap.pressure[surface] - RHO * G * D * l0).max() < 1e-4 * RHO * G * D * l0
+    exact = RHO * G * (top + D * l0 - y)
+    assert np.abs(snap.pressure[fluid] - exact[fluid]).max() < 1e-5 * scale
+    # the method's own lattice moves at 8.6e-6 m/s at this time and size, this row's at 9.6e-6; a
+    # depth taken from the neighbours' surface line instead grew the corners' motion to 5e-3 m/s
+    assert np.abs(snap.velocity[fluid]).max() < 1e-4 * math.sqrt(G * H)
+
+
+def quarters(run):
+    ke = run.series["energy.ke"]
+    n = len(ke)
+    return ke[: n // 4].mean(), ke[-(n // 4):].mean()
+
+
+def test_extrapolated_surface_lowers_the_jittered_tanks_late_energy(tmp_path, exe):
+    """The suite's jittered tank (seed 1, l0 = 0.02, 50 sqrt(H/g), 1 rank), the method against
+    d = l0 / 2 (the particle's own half spacing of water above its centre). Measured over five
+    seeds: the last quarter's mean kinetic energy 0.122 J/m against 0.294 (median; every seed below
+    every seed of the method), still 30x the first quarter's, so the surface condition's place is
+    part of the feed, not all of it (docs/validation.md section 2)."""
+    sets = {"resolution.l0": 0.02, "resolution.jitter": 0.1, "resolution.seed": 1, "time.end": 50 * math.sqrt(H / G),
+            "output.snapshot_interval": 50 * math.sqrt(H / G), "output.timeseries_interval": 0.004}
+    runs = {}
+    for name, extra in (("method", []), ("extrapolated", ["-cpm_study_surface_extrapolation", "0.5"])):
+        run_case("hydrostatic", tmp_path / name, 1, sets, extra)
+        runs[name] = load_run(str(tmp_path / name))
+        s = runs[name].summary
+        assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0
+    (_, m4), (_, e4) = quarters(runs["method"]), quarters(runs["extrapolated"])
+    assert e4 < 0.6 * m4, (m4, e4)  # measured 0.122 against 0.294 J/m (seed 1)
