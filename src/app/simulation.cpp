@@ -82,7 +82,7 @@ const char *Simulation::study_option_error() const
   const bool relax = m_study_divergence_per_second != 0;
   if (!(m_study_exact_projection >= -1 && m_study_exact_projection <= 1)) return "-cpm_study_exact_projection must be in [-1, 1] (the fraction of D G in the PPE's fluid rows)";
   if (!(m_study_position_weight >= 0 && m_study_position_weight <= 1)) return "-cpm_study_position_weight must be in [0, 1] (the weight of the corrected velocity in the position update)";
-  if (!(m_study_surface_extrapolation >= 0)) return "-cpm_study_surface_extrapolation must be >= 0 (the extrapolation distance in l0; 0: the method)";
+  if (!(m_study_surface_extrapolation >= 0 && std::isfinite(m_study_surface_extrapolation))) return "-cpm_study_surface_extrapolation must be >= 0 (the extrapolation distance in l0; 0: the method)";
   if (m_study_surface_extrapolation > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
     return "-cpm_study_surface_extrapolation is not combined with -cpm_study_exact_projection or -cpm_study_projections";
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";

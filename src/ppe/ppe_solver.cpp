@@ -219,7 +219,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     Real diag = 0, rhs = -source[i];
     Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
     walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    if (m_surf_depth && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
+    if (m_surf_distance && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
       len = surface_row(ps, nl, st, walls, i, inv_rho[i], rho0, gx, gy, e, &diag, &rhs);
     } else if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
       // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
@@ -293,7 +293,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
 
 bool PpeSolver::surface_unknown(const particles::ParticleStore &ps, const wls::Stencils &st, std::size_t i) const
 {
-  return m_surf_depth && (Kind)ps.kind[i] == Kind::fluid && ps.free_surface[i] && st.order[i] != wls::order_none && (*m_surf_depth)[i] > 0;
+  return m_surf_distance && (Kind)ps.kind[i] == Kind::fluid && ps.free_surface[i] && st.order[i] != wls::order_none && (*m_surf_distance)[i] > 0;
 }
 
 std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
@@ -303,7 +303,7 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
   // p_i + d n . sum_j g_ij (p_j - p_i) = 0 with c_ij = d n . g_ij: p_i (1 - sum c) + sum c p_j = 0,
   // a dummy's p_j its wall's plus the hydrostatic offset (as in the Laplacian rows). Scaled like a
   // lattice Laplacian row, about 8 / (rho l0^2), so that the system stays balanced for AMG.
-  const Real d = (*m_surf_depth)[i], nx = (*m_surf_nx)[i], ny = (*m_surf_ny)[i];
+  const Real d = (*m_surf_distance)[i], nx = (*m_surf_nx)[i], ny = (*m_surf_ny)[i];
   const Real s = 8 * inv_rho / (m_l0 * m_l0);
   std::size_t len = 0;
   Real sum_c = 0, b = 0;
@@ -314,7 +314,7 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
     sum_c += c;
     if ((Kind)ps.kind[j] == Kind::dummy) {
       const std::ptrdiff_t w = walls.wall_of[j];
-      if (w < 0 || ps.free_surface[w]) continue; // a dry wall's dummy is air: p = 0
+      if (w < 0 || ps.free_surface[w]) continue; // a dry wall's dummy is air (and inactive: c = 0 already)
       Real ex, ey;
       walls.effective_gravity(ps.body[j], gx, gy, &ex, &ey);
       b -= c * rho0 * (ex * (ps.x[j] - ps.x[w]) + ey * (ps.y[j] - ps.y[w]));
@@ -323,7 +323,9 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
       e[len++] = {ps.row[j], s * c};
     }
   }
-  // a fit whose pressure would rise outwards (sum c > 0) cannot be extrapolated: the method's p = 0
+  // sum c > 0: the centre's own value raises n . grad p, so the fit's data lie mostly beyond the
+  // particle along n (a splash, a bad normal) and there is nothing inward to extrapolate from;
+  // the method's p = 0 (not counted: a study)
   if (!(sum_c <= 0)) len = 0, sum_c = 0, b = 0;
   *diag = s * (1 - sum_c), *rhs = s * b;
   return len;

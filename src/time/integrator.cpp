@@ -336,21 +336,22 @@ PetscErrorCode Integrator::build_geometry(StepContext *ctx)
     ctx->sparse_surface = counts[5];
     PetscCall(check_fallbacks(*ctx, counts[3], counts[4], first_bad));
   }
-  if (m_surface_distance > 0) surface_normals();
+  if (m_surface_ratio > 0) surface_normals();
   PetscCall(m_ppe.number_rows(ps, m_st, m_halo));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 void Integrator::surface_normals()
 {
-  // The outward normal is the number density's gradient, reversed, over the fluid and the wet
-  // solids (a dry wall and its dummies are air to the PPE; counted as matter they would tilt a
-  // corner particle's normal away from the wall). The distance is the same for every surface
+  // The outward normal is the kernel sum's gradient, reversed, over the fluid and the wet solids
+  // (a dry wall and its dummies are air to the PPE; counted as matter they would tilt a corner
+  // particle's normal away from the wall); unweighted by the particles' volumes, as only its
+  // direction is used. The distance is the same for every surface
   // particle: one taken from the surface particles' local mean line (deeper for a particle sunk
   // below it) was measured to be unstable, as it gives the shortest surface wave the opposite
   // sign in the pressure (docs/validation.md section 2).
   ParticleStore &ps = particles;
-  const Real d = m_surface_distance * m_prm.l0;
+  const Real d = m_surface_ratio * m_prm.l0;
   m_surf_d.assign(ps.n_owned, 0.0), m_surf_nx.assign(ps.n_owned, 0.0), m_surf_ny.assign(ps.n_owned, 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || !ps.free_surface[i]) continue;

@@ -38,7 +38,8 @@ def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
     exact = RHO * G * (top + D * l0 - y)
     assert np.abs(snap.pressure[fluid] - exact[fluid]).max() < 1e-5 * scale
     # the method's own lattice moves at 8.6e-6 m/s at this time and size, this row's at 9.6e-6; a
-    # depth taken from the neighbours' surface line instead grew the corners' motion to 5e-3 m/s
+    # depth taken from the neighbours' surface line instead had the corners at 6.6e-3 m/s by this
+    # time at l0 = 0.02 (docs/data/accuracy/surface_s31/results.txt)
     assert np.abs(snap.velocity[fluid]).max() < 1e-4 * math.sqrt(G * H)
 
 

@@ -66,13 +66,14 @@ public:
   /// \brief Create the KSP with defaults, then apply the options database. Collective on comm.
   PetscErrorCode setup(MPI_Comm comm);
   /// \brief Study (-cpm_study_surface_extrapolation, docs/validation.md section 2): the free
-  /// surface's fluid particles become unknowns with the row p_i + d_i n_i . grad p_i = 0, the
-  /// pressure extrapolated to zero at distance d_i beyond the particle along its outward normal
-  /// n_i (the CPM gradient of the row's stencil), instead of p_i = 0 at its centre. Per owned
-  /// particle; d_i = 0 keeps the method's row. Null (the default) is the method.
+  /// surface's fluid particles become unknowns with the row p_i + d_i n_i . grad p_i = 0 (grad p
+  /// the particle's own CPM gradient), the pressure extrapolated to zero at distance d_i beyond
+  /// the particle along its outward normal n_i, instead of p_i = 0 at its centre. Every particle
+  /// the flag marks gets it: the arc test's, and those the sparse-density and dry-wall rules add.
+  /// Per owned particle; d_i = 0 keeps the method's row. Null (the default) is the method.
   void set_surface_extrapolation(const std::vector<Real> *depth, const std::vector<Real> *nx, const std::vector<Real> *ny, Real l0)
   {
-    m_surf_depth = depth, m_surf_nx = nx, m_surf_ny = ny, m_l0 = l0;
+    m_surf_distance = depth, m_surf_nx = nx, m_surf_ny = ny, m_l0 = l0;
   }
   /// \brief Number the unknowns (owned), refresh ghost row numbers through the halo. Collective.
   PetscErrorCode number_rows(particles::ParticleStore &ps, const wls::Stencils &st, decomp::Halo &halo);
@@ -196,7 +197,7 @@ private:
   std::vector<PetscScalar> m_rhs;
   std::vector<RowEntry> m_rowbuf; ///< one row's entries, before they are sorted into the blocks
   // The study's extrapolated surface rows (set_surface_extrapolation); null: the method
-  const std::vector<Real> *m_surf_depth = nullptr, *m_surf_nx = nullptr, *m_surf_ny = nullptr;
+  const std::vector<Real> *m_surf_distance = nullptr, *m_surf_nx = nullptr, *m_surf_ny = nullptr;
   Real m_l0 = 0;
   /// The surface row p_i + d_i n_i . grad p_i = 0 of owned particle i into e (returns its length);
   /// *diag and *rhs receive the diagonal and the right-hand side.

@@ -137,7 +137,14 @@ public:
   /// Study instrument (-cpm_study_surface_extrapolation D): the free surface's fluid particles
   /// get the PPE row p + d n . grad p = 0 (PpeSolver::set_surface_extrapolation), d = D l0, n
   /// the outward normal (surface_normals); 0 is the method's p = 0.
-  void set_surface_extrapolation(Real ratio) { m_surface_distance = ratio; }
+  void set_surface_extrapolation(Real ratio) { m_surface_ratio = ratio; }
+  /// The study's d and outward normal of owned particle i at the last geometry build (0 off the
+  /// free surface or without the study).
+  void surface_row_geometry(std::size_t i, Real *d, Real *nx, Real *ny) const
+  {
+    const bool have = i < m_surf_d.size();
+    *d = have ? m_surf_d[i] : 0, *nx = have ? m_surf_nx[i] : 0, *ny = have ? m_surf_ny[i] : 0;
+  }
   /// Study instrument (-cpm_study_exact_projection_region): the fluid rows the blend acts on.
   void set_blend_region(ppe::PpeSolver::BlendRegion r) { m_blend_region = r; }
   /// The velocity-jump monitor's ratio (velocity_jumps.hpp; 0: off).
@@ -247,11 +254,11 @@ private:
   Real m_exact_projection = 0; ///< -cpm_study_exact_projection
   bool m_exact_pc_operator = false; ///< -cpm_study_exact_projection_pc_operator
   Real m_position_weight = 0.5;     ///< -cpm_study_position_weight (0.5 is the method)
-  Real m_surface_distance = 0;      ///< -cpm_study_surface_extrapolation, in l0 (0 is the method)
+  Real m_surface_ratio = 0;         ///< -cpm_study_surface_extrapolation: d / l0 (0 is the method)
   std::vector<Real> m_surf_d, m_surf_nx, m_surf_ny; ///< owned: the surface rows' d and n (surface_normals)
+  ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
   /// d and the outward normal n of every owned free-surface fluid particle at the step's positions (study)
   void surface_normals();
-  ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
   /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
   PetscErrorCode assemble_ppe(Real gx, Real gy);
   VelocityJumps m_jumps;

@@ -331,3 +331,56 @@ TEST(Ppe, SourceFromTheSparseRulesSumsIsTheSameBits)
     EXPECT_EQ(differ, 0u) << "kernel " << (int)kernel;
   }
 }
+
+TEST(Ppe, ExtrapolatedSurfaceRowsHoldWithTheDummiesHydrostaticValues)
+{
+  // -cpm_study_surface_extrapolation: each free-surface row is p_i + d n . grad p_i = 0 with a
+  // dummy's pressure put in as its wall's plus rho g . (r_d - r_w). Gravity tilted sideways gives
+  // the side walls' dummies, which the surface's corner rows reach, a nonzero offset, so the
+  // solved pressure must satisfy the rows with the dummies' values as WallState sets them (a sign
+  // error in the offset's share of the right-hand side fails here), on any rank count.
+  auto spec = tank_case();
+  spec.numerics.source = casefile::NumericsSpec::Source::divergence;
+  spec.numerics.clamp_negative_pressure = false; // the row's own solution, not the clamp's
+  spec.fluid.gravity = {-3.0, -9.81};
+  time::Integrator integ;
+  integ.set_surface_extrapolation(0.5);
+  ASSERT_EQ(make(PETSC_COMM_WORLD, integ, spec), PETSC_SUCCESS);
+  time::StepContext ctx;
+  ctx.dt = 2e-3;
+  ASSERT_EQ(integ.step(ctx), PETSC_SUCCESS);
+  ASSERT_GT(ctx.ppe.reason, 0);
+  const auto &ps = integ.particles;
+  const auto &nl = integ.neighbor_list();
+  const auto &st = integ.stencils();
+  const auto &walls = integ.walls();
+  const Real scale = 1000 * 9.81 * 0.3;
+  long rows = 0, with_offset = 0;
+  Real worst = 0;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if ((Kind)ps.kind[i] != Kind::fluid || !ps.free_surface[i] || ps.row[i] < 0) continue;
+    Real d, nx, ny;
+    integ.surface_row_geometry(i, &d, &nx, &ny);
+    ASSERT_GT(d, 0);
+    Real px, py;
+    st.gradient(nl, ps.p, i, &px, &py);
+    worst = std::max(worst, std::fabs(ps.p[i] + d * (nx * px + ny * py)));
+    ++rows;
+    bool offset = false;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const std::size_t j = nl[k];
+      if ((Kind)ps.kind[j] != Kind::dummy || (st.gx[k] == 0 && st.gy[k] == 0)) continue;
+      const std::ptrdiff_t w = walls.wall_of[j];
+      offset |= w >= 0 && std::fabs(ps.x[j] - ps.x[w]) > 0.5 * spec.resolution.l0;
+    }
+    with_offset += offset;
+  }
+  long totals[2] = {rows, with_offset};
+  MPI_Allreduce(MPI_IN_PLACE, totals, 2, MPI_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPIU_REAL, MPI_MAX, PETSC_COMM_WORLD);
+  PetscPrintf(PETSC_COMM_WORLD, "extrapolated surface rows: %ld, %ld reaching a side wall's dummies; largest |p + d n . grad p| %.3e Pa\n", totals[0], totals[1],
+              (double)worst);
+  EXPECT_GT(totals[0], 40);
+  EXPECT_GT(totals[1], 0);
+  EXPECT_LT(worst, 1e-6 * scale);
+}
