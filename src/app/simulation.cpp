@@ -82,9 +82,8 @@ const char *Simulation::study_option_error() const
   const bool relax = m_study_divergence_per_second != 0;
   if (!(m_study_exact_projection >= -1 && m_study_exact_projection <= 1)) return "-cpm_study_exact_projection must be in [-1, 1] (the fraction of D G in the PPE's fluid rows)";
   if (!(m_study_position_weight >= 0 && m_study_position_weight <= 1)) return "-cpm_study_position_weight must be in [0, 1] (the weight of the corrected velocity in the position update)";
-  if (!(m_study_surface_extrapolation >= 0 && std::isfinite(m_study_surface_extrapolation))) return "-cpm_study_surface_extrapolation must be >= 0 (the extrapolation distance in l0; 0: the method)";
-  if (m_study_surface_extrapolation > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
-    return "-cpm_study_surface_extrapolation is not combined with -cpm_study_exact_projection or -cpm_study_projections";
+  if (m_spec.numerics.surface_extrapolation > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
+    return "numerics.surface_extrapolation > 0 is not combined with -cpm_study_exact_projection or -cpm_study_projections (their rows assume p = 0 at the surface)";
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
@@ -147,10 +146,6 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                              "study: r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt, the weight b of the corrected velocity in the position update (0.5: the method's "
                              "trapezoid)",
                              "Integrator::step", m_study_position_weight, &m_study_position_weight, nullptr));
-  PetscCall(PetscOptionsReal("-cpm_study_surface_extrapolation",
-                             "study: the free surface's fluid particles get the PPE row p + d n . grad p = 0, the pressure zero at d = D l0 beyond the particle "
-                             "along its outward normal (0: the method's p = 0)",
-                             "Integrator::surface_normals", m_study_surface_extrapolation, &m_study_surface_extrapolation, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));
@@ -305,7 +300,6 @@ PetscErrorCode Simulation::setup(int argc, char **argv, bool *input_ok)
   m_integ.set_push_log(m_push_log);
   m_integ.set_study(m_study_projections, (time::Integrator::DivergenceRelax)m_study_divergence_per_second, m_study_exact_projection, m_study_exact_pc_operator);
   m_integ.set_position_weight(m_study_position_weight);
-  m_integ.set_surface_extrapolation(m_study_surface_extrapolation);
   m_integ.set_blend_region((ppe::PpeSolver::BlendRegion)m_study_exact_region);
   m_integ.set_track_density(std::find(m_spec.output.fields.begin(), m_spec.output.fields.end(), "density") != m_spec.output.fields.end());
   if (m_restart_path.empty()) PetscCall(create_particles());
@@ -449,6 +443,7 @@ PetscErrorCode Simulation::restore_run_state()
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
   m_dry_contact = S.ints["dry_contact"];
   m_sparse_surface = S.ints.count("sparse_surface") ? S.ints["sparse_surface"] : 0;
+  m_surface_row_fallbacks = S.ints.count("surface_row_fallbacks") ? S.ints["surface_row_fallbacks"] : 0;
   m_ctx.rebalances = (PetscInt)S.ints["rebalances"];
   m_ctx.imbalance = std::max(1.0, S.reals["imbalance"]), m_ctx.work_imbalance = std::max(1.0, S.reals["work_imbalance"]);
   m_imbalance_sum = S.reals["imbalance_sum"], m_imbalance_max = std::max(1.0, S.reals["imbalance_max"]);
@@ -572,6 +567,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks, S.ints["ppe_rest_left"] = m_integ.ppe_solver().rest_left();
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
   S.ints["dry_contact"] = m_dry_contact, S.ints["sparse_surface"] = m_sparse_surface, S.ints["rebalances"] = ctx.rebalances;
+  S.ints["surface_row_fallbacks"] = m_surface_row_fallbacks;
   S.reals["imbalance"] = ctx.imbalance, S.reals["work_imbalance"] = ctx.work_imbalance;
   S.reals["imbalance_sum"] = m_imbalance_sum, S.reals["imbalance_max"] = m_imbalance_max;
   S.reals["work_imbalance_sum"] = m_work_imbalance_sum, S.reals["work_imbalance_max"] = m_work_imbalance_max;
@@ -713,7 +709,7 @@ PetscErrorCode Simulation::run()
     m_ppe_pmat_fallbacks += m_ctx.ppe.pmat_fallback;
     m_migrated += m_ctx.n_moved;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
-    m_dry_contact += m_ctx.dry_contact, m_sparse_surface += m_ctx.sparse_surface;
+    m_dry_contact += m_ctx.dry_contact, m_sparse_surface += m_ctx.sparse_surface, m_surface_row_fallbacks += m_ctx.surface_row_fallbacks;
     m_imbalance_sum += m_ctx.imbalance, m_imbalance_max = std::max<double>(m_imbalance_max, m_ctx.imbalance);
     m_work_imbalance_sum += m_ctx.work_imbalance, m_work_imbalance_max = std::max<double>(m_work_imbalance_max, m_ctx.work_imbalance);
     // an output that fails (a full disk) stops the run like a numerical fault, on every rank
@@ -954,7 +950,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
        << ", \"stencil_time_imbalance_mean\": " << num(m_ctx.step ? m_work_imbalance_sum / n : 1.0) << ", \"stencil_time_imbalance_max\": " << num(m_work_imbalance_max) << "},\n";
   }
   js << "  \"stencil_fallbacks\": {\"first_order\": " << m_fallback_first << ", \"none\": " << m_fallback_none << ", \"interior_to_surface\": " << m_fallback_surface
-     << ", \"dry_wall_contact\": " << m_dry_contact << ", \"sparse_density\": " << m_sparse_surface << "},\n";
+     << ", \"dry_wall_contact\": " << m_dry_contact << ", \"sparse_density\": " << m_sparse_surface << ", \"surface_row\": " << m_surface_row_fallbacks << "},\n";
   if (m_packed) {
     const time::PackingReport &r = m_packing;
     js << "  \"packing\": {\"iterations\": " << r.iterations << ", \"converged\": " << (r.converged ? "true" : "false") << ", \"last_shift_l0\": " << num(r.last_shift) << ", \"last_shift_rms_l0\": " << num(r.last_shift_rms) << ", \"last_shift_interior_l0\": " << num(r.last_shift_interior)

@@ -200,6 +200,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscCall(destroy_matrices());
   m_csr.clear(), m_pcsr.clear();
   m_rhs.assign(m_n_local, 0.0);
+  m_surface_fallbacks = 0;
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
   // a row has at most its neighbours and its diagonal: room for that up front, so the local
   // block never grows by doubling while it is filled (only the part written becomes resident)
@@ -298,7 +299,7 @@ bool PpeSolver::surface_unknown(const particles::ParticleStore &ps, const wls::S
 
 std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
                                    const boundary::WallState &walls, std::size_t i, Real inv_rho, Real rho0, Real gx, Real gy, RowEntry *e, Real *diag,
-                                   Real *rhs) const
+                                   Real *rhs)
 {
   // p_i + d n . sum_j g_ij (p_j - p_i) = 0 with c_ij = d n . g_ij: p_i (1 - sum c) + sum c p_j = 0,
   // a dummy's p_j its wall's plus the hydrostatic offset (as in the Laplacian rows). Scaled like a
@@ -325,8 +326,8 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
   }
   // sum c > 0: the centre's own value raises n . grad p, so the fit's data lie mostly beyond the
   // particle along n (a splash, a bad normal) and there is nothing inward to extrapolate from;
-  // the method's p = 0 (not counted: a study)
-  if (!(sum_c <= 0)) len = 0, sum_c = 0, b = 0;
+  // the paper's p = 0, counted
+  if (!(sum_c <= 0)) len = 0, sum_c = 0, b = 0, ++m_surface_fallbacks;
   *diag = s * (1 - sum_c), *rhs = s * b;
   return len;
 }

@@ -71,6 +71,7 @@ PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, 
     for (int d = 0; d < 2; ++d) m_dom_lo[d] -= 4 * l0, m_dom_hi[d] += 4 * l0;
   }
   PetscCall(m_slabs.check_width(comm, m_prm.halo_width, m_dom_lo[0], m_dom_hi[0]));
+  m_surface_ratio = spec.numerics.surface_extrapolation;
   m_walls.set_first_order_surface(spec.numerics.surface_gradient == casefile::NumericsSpec::SurfaceGradient::first);
   PetscCall(m_ppe.setup(comm));
   if (spec.wave.type == casefile::WaveSpec::Type::paddle) {
@@ -906,6 +907,10 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(PetscLogEventEnd(events::predictor, 0, 0, 0, 0));
 
   PetscCall(assemble_ppe(m_prm.gx, m_prm.gy));
+  if (m_surface_ratio > 0) {
+    PetscInt n = m_ppe.surface_fallbacks();
+    PetscCallMPI(MPI_Allreduce(&n, &ctx.surface_row_fallbacks, 1, MPIU_INT, MPI_SUM, m_comm));
+  }
   if (m_projections == 1) m_st.release_laplacian(); // a repeated projection assembles again
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,

@@ -1,7 +1,7 @@
-"""The free-surface pressure condition as a study (docs/validation.md section 2):
--cpm_study_surface_extrapolation D gives every free-surface fluid particle the PPE row
+"""The free-surface pressure condition (docs/validation.md sections 2 and 4):
+numerics.surface_extrapolation D gives every free-surface fluid particle the PPE row
 p + d n . grad p = 0 (the pressure zero at d = D l0 beyond it along its outward normal) instead of
-the method's p = 0 at its centre."""
+the paper's p = 0 at its centre (D = 0, the default)."""
 import math
 
 import numpy as np
@@ -23,8 +23,8 @@ def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
     wrong sign gives -rho g d, which the clamp makes 0, and a depth not carried into the row 0:
     errors of 196 Pa."""
     l0, D = 0.04, 0.5
-    run_case("hydrostatic", tmp_path, ranks, {"resolution.l0": l0, "time.end": 0.2, "output.snapshot_interval": 0.2},
-             ["-cpm_study_surface_extrapolation", str(D)])
+    run_case("hydrostatic", tmp_path, ranks, {"resolution.l0": l0, "time.end": 0.2, "output.snapshot_interval": 0.2,
+                                              "numerics.surface_extrapolation": D})
     run = load_run(str(tmp_path))
     assert run.summary["status"] == "completed"
     snap = run.snapshot(-1)
@@ -58,8 +58,8 @@ def test_extrapolated_surface_lowers_the_jittered_tanks_late_energy(tmp_path, ex
     sets = {"resolution.l0": 0.02, "resolution.jitter": 0.1, "resolution.seed": 1, "time.end": 50 * math.sqrt(H / G),
             "output.snapshot_interval": 50 * math.sqrt(H / G), "output.timeseries_interval": 0.004}
     runs = {}
-    for name, extra in (("method", []), ("extrapolated", ["-cpm_study_surface_extrapolation", "0.5"])):
-        run_case("hydrostatic", tmp_path / name, 1, sets, extra)
+    for name, extra in (("method", {}), ("extrapolated", {"numerics.surface_extrapolation": 0.5})):
+        run_case("hydrostatic", tmp_path / name, 1, sets | extra)
         runs[name] = load_run(str(tmp_path / name))
         s = runs[name].summary
         assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0

@@ -131,7 +131,7 @@ private:
   long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0;
   long long m_migrated = 0; ///< particles moved between ranks in this segment (communication volume) ///< steps whose PPE changed size on some rank (no preconditioner reuse possible)
   double m_imbalance_sum = 0, m_imbalance_max = 1, m_work_imbalance_sum = 0, m_work_imbalance_max = 1; ///< over the steps, at the balance checks' values
-  long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0, m_sparse_surface = 0;
+  long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0, m_sparse_surface = 0, m_surface_row_fallbacks = 0;
   std::string m_status = "running", m_failure;
   wave::SolitaryWave m_wave;
   Real m_time_origin = 0;          ///< t at which the theoretical crest passes wave.time_origin_x
@@ -160,7 +160,6 @@ private:
   PetscReal m_study_exact_projection = 0;     ///< -cpm_study_exact_projection: the fraction of D G in the fluid rows
   PetscBool m_study_exact_pc_operator = PETSC_FALSE; ///< -cpm_study_exact_projection_pc_operator
   PetscInt m_study_exact_region = 0;                 ///< -cpm_study_exact_projection_region: all, surface, interior
-  PetscReal m_study_surface_extrapolation = 0;       ///< -cpm_study_surface_extrapolation (Integrator::set_surface_extrapolation)
   PetscReal m_study_position_weight = 0.5;           ///< -cpm_study_position_weight (Integrator::set_position_weight)
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step

@@ -193,6 +193,10 @@ struct NumericsSpec {
   /// is made free surface (p = 0): a loose cloud (an overtopped film, splash) whose arcs happen to
   /// close cannot carry an incompressible PPE row (docs/seawall.md section 7). 0: off.
   double sparse_surface_density = 0.7;
+  /// Free-surface pressure: 0 is the paper's p = 0 at the surface particle's centre; D > 0 gives
+  /// each free-surface fluid particle the PPE row p + d n . grad p = 0, the pressure extrapolated
+  /// to zero at d = D l0 beyond it along its outward normal (docs/validation.md sections 2 and 4).
+  double surface_extrapolation = 0;
 };
 
 struct ProbeSpec {

@@ -65,7 +65,7 @@ public:
 
   /// \brief Create the KSP with defaults, then apply the options database. Collective on comm.
   PetscErrorCode setup(MPI_Comm comm);
-  /// \brief Study (-cpm_study_surface_extrapolation, docs/validation.md section 2): the free
+  /// \brief numerics.surface_extrapolation (docs/validation.md sections 2 and 4): the free
   /// surface's fluid particles become unknowns with the row p_i + d_i n_i . grad p_i = 0 (grad p
   /// the particle's own CPM gradient), the pressure extrapolated to zero at distance d_i beyond
   /// the particle along its outward normal n_i, instead of p_i = 0 at its centre. Every particle
@@ -75,6 +75,8 @@ public:
   {
     m_surf_distance = depth, m_surf_nx = nx, m_surf_ny = ny, m_l0 = l0;
   }
+  /// Extrapolated surface rows of the last assembly that fell back to p = 0, on this rank.
+  PetscInt surface_fallbacks() const { return m_surface_fallbacks; }
   /// \brief Number the unknowns (owned), refresh ghost row numbers through the halo. Collective.
   PetscErrorCode number_rows(particles::ParticleStore &ps, const wls::Stencils &st, decomp::Halo &halo);
   /// \brief Assemble A and b. `source` and `inv_rho` are per owned particle. Collective.
@@ -199,10 +201,11 @@ private:
   // The study's extrapolated surface rows (set_surface_extrapolation); null: the method
   const std::vector<Real> *m_surf_distance = nullptr, *m_surf_nx = nullptr, *m_surf_ny = nullptr;
   Real m_l0 = 0;
+  PetscInt m_surface_fallbacks = 0; ///< this rank's surface rows of the last assembly made p = 0 (surface_row)
   /// The surface row p_i + d_i n_i . grad p_i = 0 of owned particle i into e (returns its length);
   /// *diag and *rhs receive the diagonal and the right-hand side.
   std::size_t surface_row(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st, const boundary::WallState &walls,
-                          std::size_t i, Real inv_rho, Real rho0, Real gx, Real gy, RowEntry *e, Real *diag, Real *rhs) const;
+                          std::size_t i, Real inv_rho, Real rho0, Real gx, Real gy, RowEntry *e, Real *diag, Real *rhs);
   bool surface_unknown(const particles::ParticleStore &ps, const wls::Stencils &st, std::size_t i) const;
 };
 

@@ -45,6 +45,7 @@ struct StepContext {
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
   PetscInt sparse_surface = 0;  ///< fluid made free surface by the sparse-density rule this step (global)
+  PetscInt surface_row_fallbacks = 0; ///< numerics.surface_extrapolation rows made p = 0 this step (global; PpeSolver::surface_row)
   Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
   Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
@@ -134,11 +135,7 @@ public:
   /// Study instrument (-cpm_study_position_weight): the weight b of v^{k+1} in the position
   /// update r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt; the method's trapezoid is b = 1/2.
   void set_position_weight(Real b) { m_position_weight = b; }
-  /// Study instrument (-cpm_study_surface_extrapolation D): the free surface's fluid particles
-  /// get the PPE row p + d n . grad p = 0 (PpeSolver::set_surface_extrapolation), d = D l0, n
-  /// the outward normal (surface_normals); 0 is the method's p = 0.
-  void set_surface_extrapolation(Real ratio) { m_surface_ratio = ratio; }
-  /// The study's d and outward normal of owned particle i at the last geometry build (0 off the
+  /// numerics.surface_extrapolation's d and outward normal of owned particle i at the last geometry build (0 off the
   /// free surface or without the study).
   void surface_row_geometry(std::size_t i, Real *d, Real *nx, Real *ny) const
   {
@@ -254,10 +251,12 @@ private:
   Real m_exact_projection = 0; ///< -cpm_study_exact_projection
   bool m_exact_pc_operator = false; ///< -cpm_study_exact_projection_pc_operator
   Real m_position_weight = 0.5;     ///< -cpm_study_position_weight (0.5 is the method)
-  Real m_surface_ratio = 0;         ///< -cpm_study_surface_extrapolation: d / l0 (0 is the method)
+  /// numerics.surface_extrapolation, d / l0 (0 is the paper's p = 0): the free surface's fluid
+  /// particles get the PPE row p + d n . grad p = 0 (PpeSolver::set_surface_extrapolation)
+  Real m_surface_ratio = 0;
   std::vector<Real> m_surf_d, m_surf_nx, m_surf_ny; ///< owned: the surface rows' d and n (surface_normals)
   ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
-  /// d and the outward normal n of every owned free-surface fluid particle at the step's positions (study)
+  /// d and the outward normal n of every owned free-surface fluid particle at the step's positions
   void surface_normals();
   /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
   PetscErrorCode assemble_ppe(Real gx, Real gy);

@@ -390,6 +390,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"fluid.density=0", "fluid.density: must be > 0, got 0"},
                       BadValue{"fluid.viscosity=-1e-6", "fluid.viscosity: must be >= 0, got -1e-6"},
                       BadValue{"numerics.support_ratio=4.5", "numerics.support_ratio: must be in [2, 4], got 4.5"},
+                      BadValue{"numerics.surface_extrapolation=-0.5", "numerics.surface_extrapolation: must be in [0, 1], got -0.5"},
+                      BadValue{"numerics.surface_extrapolation=1.5", "numerics.surface_extrapolation: must be in [0, 1], got 1.5"},
                       BadValue{"numerics.density_ratio=1.4", "numerics.density_ratio: must be in [1.5, 4], got 1.4"},
                       BadValue{"numerics.arc_radius_ratio=2", "numerics.arc_radius_ratio: must be in [0.5, 1.5], got 2"},
                       BadValue{"numerics.wet_sector_shrink_deg=46", "numerics.wet_sector_shrink_deg: must be in [0, 45], got 46"},
