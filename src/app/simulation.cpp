@@ -82,8 +82,9 @@ const char *Simulation::study_option_error() const
   const bool relax = m_study_divergence_per_second != 0;
   if (!(m_study_exact_projection >= -1 && m_study_exact_projection <= 1)) return "-cpm_study_exact_projection must be in [-1, 1] (the fraction of D G in the PPE's fluid rows)";
   if (!(m_study_position_weight >= 0 && m_study_position_weight <= 1)) return "-cpm_study_position_weight must be in [0, 1] (the weight of the corrected velocity in the position update)";
-  if (m_spec.numerics.surface_extrapolation > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
-    return "numerics.surface_extrapolation > 0 is not combined with -cpm_study_exact_projection or -cpm_study_projections (their rows assume p = 0 at the surface)";
+  if (m_removed_option) return m_removed_option;
+  if (m_spec.numerics.surface_distance_ratio > 0 && (m_study_exact_projection != 0 || m_study_projections > 1))
+    return "numerics.surface_distance_ratio > 0 is not combined with -cpm_study_exact_projection or -cpm_study_projections (their rows assume p = 0 at the surface)";
   if (m_study_projections < 1) return "-cpm_study_projections must be >= 1 (projections per step)";
   if (m_study_projections > 1 && m_spec.wave.type == casefile::WaveSpec::Type::paddle)
     return "-cpm_study_projections > 1 is for fixed walls (a moving body's acceleration belongs to the first projection's boundary data)";
@@ -146,6 +147,9 @@ PetscErrorCode Simulation::read_case(int argc, char **argv, bool *input_ok)
                              "study: r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt, the weight b of the corrected velocity in the position update (0.5: the method's "
                              "trapezoid)",
                              "Integrator::step", m_study_position_weight, &m_study_position_weight, nullptr));
+  PetscBool removed = PETSC_FALSE;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-cpm_study_surface_extrapolation", &removed));
+  m_removed_option = removed ? "-cpm_study_surface_extrapolation D is now the case key numerics.surface_distance_ratio: use -set numerics.surface_distance_ratio=D" : nullptr;
   PetscCall(PetscOptionsInt("-cpm_test_nan_at_step", "testing: a NaN pressure at this step", "Simulation::run", m_nan_step, &m_nan_step, nullptr));
   PetscCall(PetscOptionsInt("-cpm_test_kill_in_checkpoint", "testing: SIGKILL inside the N-th checkpoint write", "Simulation::run", m_kill_in_checkpoint,
                             &m_kill_in_checkpoint, nullptr));

@@ -640,7 +640,7 @@ const std::vector<std::string> kNumerics = {"weight", "support_ratio", "density_
                                             "source", "density_weight", "artificial_viscosity", "hyperviscosity", "regularisation_dt", "dry_wall_surface", "min_neighbors",
                                             "rcond_min", "stencil_fallback_limit", "shifting", "packing", "collision", "on_penetration", "on_escape", "wall_row",
                                             "clamp_negative_pressure", "wall_min_fluid", "wall_wet", "surface_gradient", "density_kernel",
-                                            "sparse_surface_density", "surface_extrapolation"};
+                                            "sparse_surface_density", "surface_distance_ratio"};
 const std::vector<std::string> kShifting = {"enabled", "scaling", "coefficient", "max_fraction", "surface_tangential"};
 const std::vector<std::string> kPacking = {"iterations", "tolerance", "volumes"};
 const std::vector<std::string> kCollision = {"enabled", "distance_ratio", "restitution", "per_second"};
@@ -1406,7 +1406,7 @@ private:
     opt_enum(f, "density_kernel", &m.density_kernel, {"mps", "wendland"});
     opt_integer(f, "wall_min_fluid", &m.wall_min_fluid, 0, 12);
     opt_number(f, "sparse_surface_density", &m.sparse_surface_density, Range::co(0, 1));
-    opt_number(f, "surface_extrapolation", &m.surface_extrapolation, Range::cc(0, 1));
+    opt_number(f, "surface_distance_ratio", &m.surface_distance_ratio, Range::cc(0, 1));
     if (m.packing.iterations > 0 && m.packing.volumes && m.density_kernel != NumericsSpec::DensityKernel::wendland)
       err(f.get("packing"), "numerics.packing.volumes", "fitted volumes need numerics.density_kernel: wendland (the MPS weight is infinite at r = 0, where a "
                                                        "particle's own volume enters); set volumes: false or the Wendland kernel");
@@ -2006,7 +2006,7 @@ std::string to_yaml(const CaseSpec &s) {
     o << "  density_kernel: " << ename(m.density_kernel, {"mps", "wendland"}) << "\n";
     o << "  wall_min_fluid: " << m.wall_min_fluid << "\n";
     o << "  sparse_surface_density: " << num_text(m.sparse_surface_density) << "\n";
-    o << "  surface_extrapolation: " << num_text(m.surface_extrapolation) << "\n";
+    o << "  surface_distance_ratio: " << num_text(m.surface_distance_ratio) << "\n";
     o << "probes:" << (s.probes.empty() ? " []" : "") << "\n";
     for (const auto &p : s.probes) {
       o << "  - name: " << quoted(p.name) << "\n";

@@ -71,7 +71,7 @@ PetscErrorCode Integrator::setup(MPI_Comm comm, const casefile::CaseSpec &spec, 
     for (int d = 0; d < 2; ++d) m_dom_lo[d] -= 4 * l0, m_dom_hi[d] += 4 * l0;
   }
   PetscCall(m_slabs.check_width(comm, m_prm.halo_width, m_dom_lo[0], m_dom_hi[0]));
-  m_surface_ratio = spec.numerics.surface_extrapolation;
+  m_surface_ratio = spec.numerics.surface_distance_ratio;
   m_walls.set_first_order_surface(spec.numerics.surface_gradient == casefile::NumericsSpec::SurfaceGradient::first);
   PetscCall(m_ppe.setup(comm));
   if (spec.wave.type == casefile::WaveSpec::Type::paddle) {
@@ -354,6 +354,7 @@ void Integrator::surface_normals()
   ParticleStore &ps = particles;
   const Real d = m_surface_ratio * m_prm.l0;
   m_surf_d.assign(ps.n_owned, 0.0), m_surf_nx.assign(ps.n_owned, 0.0), m_surf_ny.assign(ps.n_owned, 0.0);
+  m_surface_no_normal = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || !ps.free_surface[i]) continue;
     Real cx = 0, cy = 0;
@@ -365,7 +366,10 @@ void Integrator::surface_normals()
       cx += g * dx, cy += g * dy;
     }
     const Real c = dist(cx, cy);
-    if (!(c > 0)) continue;
+    if (!(c > 0)) { // no neighbours to point away from: the paper's p = 0, counted with the rows' fall-backs
+      ++m_surface_no_normal;
+      continue;
+    }
     m_surf_d[i] = d, m_surf_nx[i] = -cx / c, m_surf_ny[i] = -cy / c;
   }
   m_ppe.set_surface_extrapolation(&m_surf_d, &m_surf_nx, &m_surf_ny, m_prm.l0);
@@ -908,7 +912,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
 
   PetscCall(assemble_ppe(m_prm.gx, m_prm.gy));
   if (m_surface_ratio > 0) {
-    PetscInt n = m_ppe.surface_fallbacks();
+    PetscInt n = m_ppe.surface_fallbacks() + m_surface_no_normal;
     PetscCallMPI(MPI_Allreduce(&n, &ctx.surface_row_fallbacks, 1, MPIU_INT, MPI_SUM, m_comm));
   }
   if (m_projections == 1) m_st.release_laplacian(); // a repeated projection assembles again

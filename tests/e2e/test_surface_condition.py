@@ -1,5 +1,5 @@
 """The free-surface pressure condition (docs/validation.md sections 2 and 4):
-numerics.surface_extrapolation D gives every free-surface fluid particle the PPE row
+numerics.surface_distance_ratio D gives every free-surface fluid particle the PPE row
 p + d n . grad p = 0 (the pressure zero at d = D l0 beyond it along its outward normal) instead of
 the paper's p = 0 at its centre (D = 0, the default)."""
 import math
@@ -24,9 +24,11 @@ def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
     errors of 196 Pa."""
     l0, D = 0.04, 0.5
     run_case("hydrostatic", tmp_path, ranks, {"resolution.l0": l0, "time.end": 0.2, "output.snapshot_interval": 0.2,
-                                              "numerics.surface_extrapolation": D})
+                                              "numerics.surface_distance_ratio": D})
     run = load_run(str(tmp_path))
     assert run.summary["status"] == "completed"
+    # every top-row particle has a normal and inward data: no row fell back to p = 0
+    assert run.summary["stencil_fallbacks"]["surface_row"] == 0
     snap = run.snapshot(-1)
     fluid = snap.kind == 0
     surface = fluid & (snap.free_surface > 0)
@@ -58,7 +60,7 @@ def test_extrapolated_surface_lowers_the_jittered_tanks_late_energy(tmp_path, ex
     sets = {"resolution.l0": 0.02, "resolution.jitter": 0.1, "resolution.seed": 1, "time.end": 50 * math.sqrt(H / G),
             "output.snapshot_interval": 50 * math.sqrt(H / G), "output.timeseries_interval": 0.004}
     runs = {}
-    for name, extra in (("method", {}), ("extrapolated", {"numerics.surface_extrapolation": 0.5})):
+    for name, extra in (("method", {}), ("extrapolated", {"numerics.surface_distance_ratio": 0.5})):
         run_case("hydrostatic", tmp_path / name, 1, sets | extra)
         runs[name] = load_run(str(tmp_path / name))
         s = runs[name].summary

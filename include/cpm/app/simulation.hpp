@@ -160,6 +160,7 @@ private:
   PetscReal m_study_exact_projection = 0;     ///< -cpm_study_exact_projection: the fraction of D G in the fluid rows
   PetscBool m_study_exact_pc_operator = PETSC_FALSE; ///< -cpm_study_exact_projection_pc_operator
   PetscInt m_study_exact_region = 0;                 ///< -cpm_study_exact_projection_region: all, surface, interior
+  const char *m_removed_option = nullptr; ///< a study option since made a case key: an error naming the key
   PetscReal m_study_position_weight = 0.5;           ///< -cpm_study_position_weight (Integrator::set_position_weight)
   int m_checkpoints = 0;
   particles::ParticleStore m_good;   ///< owned particles at the start of the current step

@@ -196,7 +196,7 @@ struct NumericsSpec {
   /// Free-surface pressure: 0 is the paper's p = 0 at the surface particle's centre; D > 0 gives
   /// each free-surface fluid particle the PPE row p + d n . grad p = 0, the pressure extrapolated
   /// to zero at d = D l0 beyond it along its outward normal (docs/validation.md sections 2 and 4).
-  double surface_extrapolation = 0;
+  double surface_distance_ratio = 0;
 };
 
 struct ProbeSpec {

@@ -65,7 +65,7 @@ public:
 
   /// \brief Create the KSP with defaults, then apply the options database. Collective on comm.
   PetscErrorCode setup(MPI_Comm comm);
-  /// \brief numerics.surface_extrapolation (docs/validation.md sections 2 and 4): the free
+  /// \brief numerics.surface_distance_ratio (docs/validation.md sections 2 and 4): the free
   /// surface's fluid particles become unknowns with the row p_i + d_i n_i . grad p_i = 0 (grad p
   /// the particle's own CPM gradient), the pressure extrapolated to zero at distance d_i beyond
   /// the particle along its outward normal n_i, instead of p_i = 0 at its centre. Every particle
@@ -198,7 +198,7 @@ private:
   SplitCsr m_csr;
   std::vector<PetscScalar> m_rhs;
   std::vector<RowEntry> m_rowbuf; ///< one row's entries, before they are sorted into the blocks
-  // The study's extrapolated surface rows (set_surface_extrapolation); null: the method
+  // The extrapolated surface rows (set_surface_extrapolation); null: the paper's p = 0
   const std::vector<Real> *m_surf_distance = nullptr, *m_surf_nx = nullptr, *m_surf_ny = nullptr;
   Real m_l0 = 0;
   PetscInt m_surface_fallbacks = 0; ///< this rank's surface rows of the last assembly made p = 0 (surface_row)

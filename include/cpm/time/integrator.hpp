@@ -45,7 +45,9 @@ struct StepContext {
   PetscInt stencil_first = 0, stencil_none = 0; ///< fallback counts this step (global)
   PetscInt dry_contact = 0;     ///< fluid made free surface by the dry-wall rule this step (global)
   PetscInt sparse_surface = 0;  ///< fluid made free surface by the sparse-density rule this step (global)
-  PetscInt surface_row_fallbacks = 0; ///< numerics.surface_extrapolation rows made p = 0 this step (global; PpeSolver::surface_row)
+  /// free-surface fluid particles that numerics.surface_distance_ratio > 0 could not give the
+  /// extrapolated row (no normal, or no inward data: PpeSolver::surface_row), p = 0 this step (global)
+  PetscInt surface_row_fallbacks = 0;
   Real imbalance = 1;           ///< max / mean slab weight at the last balance check (before any re-cut)
   Real work_imbalance = 1;      ///< max / mean per-rank time of the stencil build, the step before that check
   PetscInt rebalances = 0;      ///< slab re-cuts since the start
@@ -135,8 +137,8 @@ public:
   /// Study instrument (-cpm_study_position_weight): the weight b of v^{k+1} in the position
   /// update r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt; the method's trapezoid is b = 1/2.
   void set_position_weight(Real b) { m_position_weight = b; }
-  /// numerics.surface_extrapolation's d and outward normal of owned particle i at the last geometry build (0 off the
-  /// free surface or without the study).
+  /// numerics.surface_distance_ratio's d and outward normal of owned particle i at the last geometry build (0 off the
+  /// free surface or with numerics.surface_distance_ratio 0).
   void surface_row_geometry(std::size_t i, Real *d, Real *nx, Real *ny) const
   {
     const bool have = i < m_surf_d.size();
@@ -251,10 +253,11 @@ private:
   Real m_exact_projection = 0; ///< -cpm_study_exact_projection
   bool m_exact_pc_operator = false; ///< -cpm_study_exact_projection_pc_operator
   Real m_position_weight = 0.5;     ///< -cpm_study_position_weight (0.5 is the method)
-  /// numerics.surface_extrapolation, d / l0 (0 is the paper's p = 0): the free surface's fluid
+  /// numerics.surface_distance_ratio, d / l0 (0 is the paper's p = 0): the free surface's fluid
   /// particles get the PPE row p + d n . grad p = 0 (PpeSolver::set_surface_extrapolation)
   Real m_surface_ratio = 0;
   std::vector<Real> m_surf_d, m_surf_nx, m_surf_ny; ///< owned: the surface rows' d and n (surface_normals)
+  PetscInt m_surface_no_normal = 0; ///< owned surface particles of the last surface_normals without a normal (p = 0)
   ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
   /// d and the outward normal n of every owned free-surface fluid particle at the step's positions
   void surface_normals();

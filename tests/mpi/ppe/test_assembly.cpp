@@ -334,7 +334,7 @@ TEST(Ppe, SourceFromTheSparseRulesSumsIsTheSameBits)
 
 TEST(Ppe, ExtrapolatedSurfaceRowsHoldWithTheDummiesHydrostaticValues)
 {
-  // numerics.surface_extrapolation: each free-surface row is p_i + d n . grad p_i = 0 with a
+  // numerics.surface_distance_ratio: each free-surface row is p_i + d n . grad p_i = 0 with a
   // dummy's pressure put in as its wall's plus rho g . (r_d - r_w). Gravity tilted sideways gives
   // the side walls' dummies, which the surface's corner rows reach, a nonzero offset, so the
   // solved pressure must satisfy the rows with the dummies' values as WallState sets them (a sign
@@ -343,7 +343,7 @@ TEST(Ppe, ExtrapolatedSurfaceRowsHoldWithTheDummiesHydrostaticValues)
   spec.numerics.source = casefile::NumericsSpec::Source::divergence;
   spec.numerics.clamp_negative_pressure = false; // the row's own solution, not the clamp's
   spec.fluid.gravity = {-3.0, -9.81};
-  spec.numerics.surface_extrapolation = 0.5;
+  spec.numerics.surface_distance_ratio = 0.5;
   time::Integrator integ;
   ASSERT_EQ(make(PETSC_COMM_WORLD, integ, spec), PETSC_SUCCESS);
   time::StepContext ctx;

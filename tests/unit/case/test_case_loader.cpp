@@ -59,6 +59,7 @@ numerics:
   density_weight: 0.3
   artificial_viscosity: 1.0e-5
   hyperviscosity: 2.5e-3
+  surface_distance_ratio: 0.375
   regularisation_dt: 2.5e-4
   dry_wall_surface: false
   min_neighbors: 12
@@ -149,6 +150,7 @@ void expect_same(const CaseSpec &a, const CaseSpec &b) {
   EXPECT_EQ(m.density_weight, n.density_weight);
   EXPECT_EQ(m.artificial_viscosity, n.artificial_viscosity);
   EXPECT_EQ(m.hyperviscosity, n.hyperviscosity);
+  EXPECT_EQ(m.surface_distance_ratio, n.surface_distance_ratio);
   EXPECT_EQ(m.regularisation_dt, n.regularisation_dt);
   EXPECT_EQ(m.dry_wall_surface, n.dry_wall_surface);
   EXPECT_EQ(m.min_neighbors, n.min_neighbors);
@@ -267,6 +269,7 @@ TEST(CaseLoader, RichCaseLoads) {
   EXPECT_EQ(s.name, "rich.case-1");
   EXPECT_EQ(s.description, "two regions \"quoted\"\nsecond line");
   EXPECT_EQ(s.numerics.regularisation_dt, 2.5e-4);
+  EXPECT_EQ(s.numerics.surface_distance_ratio, 0.375);
   EXPECT_FALSE(s.numerics.collision.per_second);
   EXPECT_EQ(s.geometry.walls[1].fluid_side, WallSpec::Side::right);
   EXPECT_EQ(s.geometry.walls[2].points.size(), 4u); // closed polyline is allowed
@@ -390,8 +393,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValue{"fluid.density=0", "fluid.density: must be > 0, got 0"},
                       BadValue{"fluid.viscosity=-1e-6", "fluid.viscosity: must be >= 0, got -1e-6"},
                       BadValue{"numerics.support_ratio=4.5", "numerics.support_ratio: must be in [2, 4], got 4.5"},
-                      BadValue{"numerics.surface_extrapolation=-0.5", "numerics.surface_extrapolation: must be in [0, 1], got -0.5"},
-                      BadValue{"numerics.surface_extrapolation=1.5", "numerics.surface_extrapolation: must be in [0, 1], got 1.5"},
+                      BadValue{"numerics.surface_distance_ratio=-0.5", "numerics.surface_distance_ratio: must be in [0, 1], got -0.5"},
+                      BadValue{"numerics.surface_distance_ratio=1.5", "numerics.surface_distance_ratio: must be in [0, 1], got 1.5"},
                       BadValue{"numerics.density_ratio=1.4", "numerics.density_ratio: must be in [1.5, 4], got 1.4"},
                       BadValue{"numerics.arc_radius_ratio=2", "numerics.arc_radius_ratio: must be in [0.5, 1.5], got 2"},
                       BadValue{"numerics.wet_sector_shrink_deg=46", "numerics.wet_sector_shrink_deg: must be in [0, 45], got 46"},

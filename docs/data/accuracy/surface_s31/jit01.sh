@@ -8,7 +8,7 @@ source "$root/tools/env.sh"
 bin="${BIN:-$root/build/cpm_petsc}"
 mkdir -p jit01
 for s in $1; do
-  for v in "method|" "r05|-set numerics.surface_extrapolation=0.5"; do
+  for v in "method|" "r05|-set numerics.surface_distance_ratio=0.5"; do
     n=${v%%|*}; o=${v#*|}
     # shellcheck disable=SC2086  # the variant's options split into words
     mpirun -n 1 "$bin" -case "$root/cases/hydrostatic.yaml" -set resolution.l0=0.01 -set resolution.jitter=0.1 -set resolution.seed="$s" \
