@@ -128,6 +128,30 @@ def test_jittered_start_has_the_surface_waves_energy(tank):
     assert len(speeds) >= 3 and 0.7 < np.mean(speeds) < 1.3, speeds
 
 
+def test_surface_distance_ratio_lowers_the_jittered_tanks_late_energy(tank, tmp_path):
+    """numerics.surface_distance_ratio 0.5 (the pressure zero half a spacing beyond each surface
+    particle, not at its centre; tests/e2e/test_surface_condition.py) against this module's run of
+    the paper's row, seed 1 on 1 rank. Measured over five seeds: the last quarter's mean kinetic
+    energy 0.122 J/m against 0.294 (median; every seed below every seed of the paper's row), still
+    30x the first quarter's, so the condition's place is part of the feed, not all of it
+    (docs/validation.md section 2)."""
+    jitter, run, _, _ = tank
+    if not jitter or run.summary["ranks"] != 1:
+        pytest.skip("one comparison: the jittered tank on 1 rank")
+    run_case("hydrostatic", tmp_path, 1, {"resolution.l0": 0.02, "resolution.jitter": jitter, "time.end": T_END, "output.snapshot_interval": T_END,
+                                          "output.timeseries_interval": 0.05, "numerics.surface_distance_ratio": 0.5})
+    row = load_run(str(tmp_path))
+    s = row.summary
+    assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0
+
+    def last_quarter(r):
+        ke = r.series["energy.ke"]
+        return ke[-(len(ke) // 4):].mean()
+
+    m4, e4 = last_quarter(run), last_quarter(row)
+    assert e4 < 0.6 * m4, (m4, e4)  # measured 0.122 against 0.294 J/m (seed 1, timeseries every 0.004 s)
+
+
 @pytest.mark.xfail(strict=True, reason="beyond the physics (docs/validation.md section 2): from a +-0.1 l0 jitter the surface carries "
                                       "standing waves; linear theory for the run's own initial surface moves the top row at up to 0.030 m/s "
                                       "over the run's last 0.5 s, 14x validation.md's max|v| < 1e-3 sqrt(gH), which the exact solution meets "

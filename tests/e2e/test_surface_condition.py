@@ -45,25 +45,5 @@ def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
     assert np.abs(snap.velocity[fluid]).max() < 1e-4 * math.sqrt(G * H)
 
 
-def quarters(run):
-    ke = run.series["energy.ke"]
-    n = len(ke)
-    return ke[: n // 4].mean(), ke[-(n // 4):].mean()
-
-
-def test_extrapolated_surface_lowers_the_jittered_tanks_late_energy(tmp_path, exe):
-    """The suite's jittered tank (seed 1, l0 = 0.02, 50 sqrt(H/g), 1 rank), the method against
-    d = l0 / 2 (the particle's own half spacing of water above its centre). Measured over five
-    seeds: the last quarter's mean kinetic energy 0.122 J/m against 0.294 (median; every seed below
-    every seed of the method), still 30x the first quarter's, so the surface condition's place is
-    part of the feed, not all of it (docs/validation.md section 2)."""
-    sets = {"resolution.l0": 0.02, "resolution.jitter": 0.1, "resolution.seed": 1, "time.end": 50 * math.sqrt(H / G),
-            "output.snapshot_interval": 50 * math.sqrt(H / G), "output.timeseries_interval": 0.004}
-    runs = {}
-    for name, extra in (("method", {}), ("extrapolated", {"numerics.surface_distance_ratio": 0.5})):
-        run_case("hydrostatic", tmp_path / name, 1, sets | extra)
-        runs[name] = load_run(str(tmp_path / name))
-        s = runs[name].summary
-        assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0
-    (_, m4), (_, e4) = quarters(runs["method"]), quarters(runs["extrapolated"])
-    assert e4 < 0.6 * m4, (m4, e4)  # measured 0.122 against 0.294 J/m (seed 1)
+# The jittered tank against the paper's row: test_hydrostatic.py's
+# test_surface_distance_ratio_lowers_the_jittered_tanks_late_energy (it shares that module's run).
