@@ -220,7 +220,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
     Real diag = 0, rhs = -source[i];
     Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
     walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    if (m_surf_distance && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
+    if (m_surf_nx && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
       len = surface_row(ps, nl, st, walls, i, inv_rho[i], rho0, gx, gy, e, &diag, &rhs);
     } else if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
       // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
@@ -294,7 +294,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
 
 bool PpeSolver::surface_unknown(const particles::ParticleStore &ps, const wls::Stencils &st, std::size_t i) const
 {
-  return m_surf_distance && (Kind)ps.kind[i] == Kind::fluid && ps.free_surface[i] && st.order[i] != wls::order_none && (*m_surf_distance)[i] > 0;
+  return m_surf_nx && (Kind)ps.kind[i] == Kind::fluid && ps.free_surface[i] && st.order[i] != wls::order_none && ((*m_surf_nx)[i] != 0 || (*m_surf_ny)[i] != 0);
 }
 
 std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
@@ -304,7 +304,7 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
   // p_i + d n . sum_j g_ij (p_j - p_i) = 0 with c_ij = d n . g_ij: p_i (1 - sum c) + sum c p_j = 0,
   // a dummy's p_j its wall's plus the hydrostatic offset (as in the Laplacian rows). Scaled like a
   // lattice Laplacian row, about 8 / (rho l0^2), so that the system stays balanced for AMG.
-  const Real d = (*m_surf_distance)[i], nx = (*m_surf_nx)[i], ny = (*m_surf_ny)[i];
+  const Real d = m_surf_distance, nx = (*m_surf_nx)[i], ny = (*m_surf_ny)[i];
   const Real s = 8 * inv_rho / (m_l0 * m_l0);
   std::size_t len = 0;
   Real sum_c = 0, b = 0;
@@ -316,9 +316,7 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
     if ((Kind)ps.kind[j] == Kind::dummy) {
       const std::ptrdiff_t w = walls.wall_of[j];
       if (w < 0 || ps.free_surface[w]) continue; // a dry wall's dummy is air (and inactive: c = 0 already)
-      Real ex, ey;
-      walls.effective_gravity(ps.body[j], gx, gy, &ex, &ey);
-      b -= c * rho0 * (ex * (ps.x[j] - ps.x[w]) + ey * (ps.y[j] - ps.y[w]));
+      b -= c * walls.dummy_offset(ps, j, w, rho0, gx, gy);
       if (ps.row[w] >= 0) e[len++] = {ps.row[w], s * c};
     } else if (ps.row[j] >= 0) {
       e[len++] = {ps.row[j], s * c};

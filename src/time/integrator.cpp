@@ -352,8 +352,7 @@ void Integrator::surface_normals()
   // below it) was measured to be unstable, as it gives the shortest surface wave the opposite
   // sign in the pressure (docs/validation.md section 2).
   ParticleStore &ps = particles;
-  const Real d = m_surface_ratio * m_prm.l0;
-  m_surf_d.assign(ps.n_owned, 0.0), m_surf_nx.assign(ps.n_owned, 0.0), m_surf_ny.assign(ps.n_owned, 0.0);
+  m_surf_nx.assign(ps.n_owned, 0.0), m_surf_ny.assign(ps.n_owned, 0.0);
   m_surface_no_normal = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (!is_fluid(ps, i) || !ps.free_surface[i]) continue;
@@ -370,9 +369,9 @@ void Integrator::surface_normals()
       ++m_surface_no_normal;
       continue;
     }
-    m_surf_d[i] = d, m_surf_nx[i] = -cx / c, m_surf_ny[i] = -cy / c;
+    m_surf_nx[i] = -cx / c, m_surf_ny[i] = -cy / c;
   }
-  m_ppe.set_surface_extrapolation(&m_surf_d, &m_surf_nx, &m_surf_ny, m_prm.l0);
+  m_ppe.set_surface_extrapolation(m_surface_ratio * m_prm.l0, &m_surf_nx, &m_surf_ny, m_prm.l0);
 }
 
 PetscErrorCode Integrator::check_fallbacks(const StepContext &ctx, PetscInt n_bad, PetscInt n_fluid, std::size_t first_bad)

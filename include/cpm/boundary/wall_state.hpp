@@ -43,9 +43,14 @@ public:
   {
     const std::ptrdiff_t w = wall_of[i];
     if (w < 0 || ps.free_surface[w]) return 0.0;
+    return p[w] + dummy_offset(ps, i, w, rho, gx, gy);
+  }
+  /// rho (g - a) . (r_i - r_w): what dummy i adds to its wall particle w's pressure.
+  Real dummy_offset(const particles::ParticleStore &ps, std::size_t i, std::ptrdiff_t w, Real rho, Real gx, Real gy) const
+  {
     Real ex, ey;
     effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    return p[w] + rho * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
+    return rho * (ex * (ps.x[i] - ps.x[w]) + ey * (ps.y[i] - ps.y[w]));
   }
   /// Acceleration of a moving body (the paddle); its walls see g - a in the Neumann condition.
   void set_body_acceleration(int body, Real ax, Real ay);

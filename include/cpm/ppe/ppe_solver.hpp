@@ -70,10 +70,11 @@ public:
   /// the particle's own CPM gradient), the pressure extrapolated to zero at distance d_i beyond
   /// the particle along its outward normal n_i, instead of p_i = 0 at its centre. Every particle
   /// the flag marks gets it: the arc test's, and those the sparse-density and dry-wall rules add.
-  /// Per owned particle; d_i = 0 keeps the method's row. Null (the default) is the method.
-  void set_surface_extrapolation(const std::vector<Real> *depth, const std::vector<Real> *nx, const std::vector<Real> *ny, Real l0)
+  /// n per owned particle; one without a normal, (0, 0), keeps the method's row. Null (the
+  /// default) is the method.
+  void set_surface_extrapolation(Real distance, const std::vector<Real> *nx, const std::vector<Real> *ny, Real l0)
   {
-    m_surf_distance = depth, m_surf_nx = nx, m_surf_ny = ny, m_l0 = l0;
+    m_surf_distance = distance, m_surf_nx = nx, m_surf_ny = ny, m_l0 = l0;
   }
   /// Extrapolated surface rows of the last assembly that fell back to p = 0, on this rank.
   PetscInt surface_fallbacks() const { return m_surface_fallbacks; }
@@ -199,8 +200,8 @@ private:
   std::vector<PetscScalar> m_rhs;
   std::vector<RowEntry> m_rowbuf; ///< one row's entries, before they are sorted into the blocks
   // The extrapolated surface rows (set_surface_extrapolation); null: the paper's p = 0
-  const std::vector<Real> *m_surf_distance = nullptr, *m_surf_nx = nullptr, *m_surf_ny = nullptr;
-  Real m_l0 = 0;
+  const std::vector<Real> *m_surf_nx = nullptr, *m_surf_ny = nullptr;
+  Real m_surf_distance = 0, m_l0 = 0;
   PetscInt m_surface_fallbacks = 0; ///< this rank's surface rows of the last assembly made p = 0 (surface_row)
   /// The surface row p_i + d_i n_i . grad p_i = 0 of owned particle i into e (returns its length);
   /// *diag and *rhs receive the diagonal and the right-hand side.

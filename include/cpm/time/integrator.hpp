@@ -137,12 +137,12 @@ public:
   /// Study instrument (-cpm_study_position_weight): the weight b of v^{k+1} in the position
   /// update r^{k+1} = r^k + ((1 - b) v^k + b v^{k+1}) dt; the method's trapezoid is b = 1/2.
   void set_position_weight(Real b) { m_position_weight = b; }
-  /// numerics.surface_distance_ratio's d and outward normal of owned particle i at the last geometry build (0 off the
-  /// free surface or with numerics.surface_distance_ratio 0).
+  /// numerics.surface_distance_ratio's d and outward normal of owned particle i at the last geometry
+  /// build (all 0 off the free surface, without a normal, or with the ratio 0).
   void surface_row_geometry(std::size_t i, Real *d, Real *nx, Real *ny) const
   {
-    const bool have = i < m_surf_d.size();
-    *d = have ? m_surf_d[i] : 0, *nx = have ? m_surf_nx[i] : 0, *ny = have ? m_surf_ny[i] : 0;
+    const bool have = i < m_surf_nx.size() && (m_surf_nx[i] != 0 || m_surf_ny[i] != 0);
+    *d = have ? m_surface_ratio * m_prm.l0 : 0, *nx = have ? m_surf_nx[i] : 0, *ny = have ? m_surf_ny[i] : 0;
   }
   /// Study instrument (-cpm_study_exact_projection_region): the fluid rows the blend acts on.
   void set_blend_region(ppe::PpeSolver::BlendRegion r) { m_blend_region = r; }
@@ -256,10 +256,10 @@ private:
   /// numerics.surface_distance_ratio, d / l0 (0 is the paper's p = 0): the free surface's fluid
   /// particles get the PPE row p + d n . grad p = 0 (PpeSolver::set_surface_extrapolation)
   Real m_surface_ratio = 0;
-  std::vector<Real> m_surf_d, m_surf_nx, m_surf_ny; ///< owned: the surface rows' d and n (surface_normals)
+  std::vector<Real> m_surf_nx, m_surf_ny; ///< owned: the surface rows' outward normals, (0, 0) for none (surface_normals)
   PetscInt m_surface_no_normal = 0; ///< owned surface particles of the last surface_normals without a normal (p = 0)
   ppe::PpeSolver::BlendRegion m_blend_region = ppe::PpeSolver::BlendRegion::all; ///< -cpm_study_exact_projection_region
-  /// d and the outward normal n of every owned free-surface fluid particle at the step's positions
+  /// the outward normal n of every owned free-surface fluid particle at the step's positions
   void surface_normals();
   /// assemble the PPE (and, with the study, blend it towards D G) with this boundary data
   PetscErrorCode assemble_ppe(Real gx, Real gy);
