@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(CPM_ENABLE_TESTING "Build the unit and MPI tests" ON)
+option(CPM_DOUBLE_STENCILS "Store the WLS stencil coefficients in double instead of single precision (include/cpm/wls/wls_stencil.hpp)" OFF)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)

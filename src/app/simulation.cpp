@@ -820,7 +820,7 @@ std::string Simulation::provenance_json() const
   std::ostringstream o;
   o << "{\"code\": \"cpm-petsc\", \"version\": \"" << version_string << "\", \"git_sha\": \"" << git_sha << "\", \"ranks\": " << m_size
     << ", \"host\": \"" << json_escape(host) << "\", \"petsc\": \"" << json_escape(petsc_ver) << "\", \"hypre\": \"" << HYPRE_RELEASE_VERSION
-    << "\", \"hdf5\": \"" << h5maj << "." << h5min << "." << h5rel << "\", \"mpi\": \"" << json_escape(mpi) << "\", \"command_line\": \"" << json_escape(m_command_line)
+    << "\", \"stencil_precision\": \"" << wls::coef_precision << "\", \"hdf5\": \"" << h5maj << "." << h5min << "." << h5rel << "\", \"mpi\": \"" << json_escape(mpi) << "\", \"command_line\": \"" << json_escape(m_command_line)
     << "\", \"petsc_options\": \"" << json_escape(opts ? opts : "") << "\", \"ppe_ksp_type\": \"" << (ksp_type ? ksp_type : "") << "\", \"ppe_pc_type\": \""
     << (pc_type ? pc_type : "") << "\", \"started\": \"" << m_started << "\", \"ended\": \"" << m_ended << "\", \"status\": \"" << m_status
     << "\", \"segment\": " << m_segment << ", \"restarted_from\": \"" << json_escape(m_restart_path) << "\", \"resolved_case\": \"resolved_case.yaml\"}";

@@ -143,7 +143,7 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
         }
         const Vec5 P(h, kk, 0.5 * h * h, h * kk, 0.5 * kk * kk);
         const Real w2 = w * w;
-        gx[k] = w2 * cx.dot(P) * inv, gy[k] = w2 * cy.dot(P) * inv, lap[k] = w2 * cl.dot(P) * inv * inv;
+        gx[k] = Coef(w2 * cx.dot(P) * inv), gy[k] = Coef(w2 * cy.dot(P) * inv), lap[k] = Coef(w2 * cl.dot(P) * inv * inv);
       }
       order[i] = order_second, ++n_second;
       continue;
@@ -165,8 +165,8 @@ void Stencils::build(const std::vector<Real> &x, const std::vector<Real> &y, con
           continue;
         }
         const Real h = m_h[k - b], kk = m_k[k - b], w = m_w[k - b];
-        gx[k] = w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv;
-        gy[k] = w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv;
+        gx[k] = Coef(w * w * (C1(0, 0) * h + C1(0, 1) * kk) * inv);
+        gy[k] = Coef(w * w * (C1(1, 0) * h + C1(1, 1) * kk) * inv);
       }
       order[i] = order_first;
       if (!first_only) ++n_first;

@@ -14,7 +14,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import ENV, ROOT, run_case
+from conftest import ENV, EXE, ROOT, run_case
 
 # the fill as generated: the writer's tests compare the initial state bitwise across rank counts,
 # and the packed fill agrees across them to round-off only (test_flume.py)
@@ -111,6 +111,13 @@ def test_provenance(runs):
     assert prov["hypre"] and prov["mpi"].startswith("Open MPI")
     assert prov["started"] <= prov["ended"] and prov["started"].endswith("Z")
     assert prov["ppe_ksp_type"] == "gmres" and prov["ppe_pc_type"] == "hypre"
+    # the stencils' storage follows the build's configuration (CMake option CPM_DOUBLE_STENCILS)
+    cache = EXE.parent / "CMakeCache.txt"
+    if cache.exists():
+        double = any(line.strip() in ("CPM_DOUBLE_STENCILS:BOOL=ON", "CPM_DOUBLE_STENCILS:BOOL=TRUE") for line in cache.read_text().splitlines())
+        assert prov["stencil_precision"] == ("double" if double else "single")
+    else:
+        assert prov["stencil_precision"] in ("single", "double")
     # the options actually used: the case's petsc block and the command line's
     assert "-ppe_pc_hypre_boomeramg_strong_threshold 0.5" in prov["petsc_options"]
     assert "-ppe_ksp_error_if_not_converged" in prov["petsc_options"]

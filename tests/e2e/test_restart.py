@@ -94,6 +94,25 @@ def test_a_restart_inside_a_preconditioner_rest_is_bitwise(tmp_path):
     assert sa["ppe"]["mean_iterations"] == sc["ppe"]["mean_iterations"]
 
 
+def test_a_restart_keeps_the_extrapolated_surface_rows(tmp_path):
+    # numerics.surface_distance_ratio travels in the checkpoint's resolved case, its fall-back
+    # counter in the checkpoint's state: the continuation solves the same rows and keeps counting
+    sets = dict(T2, **{"numerics.surface_distance_ratio": 0.5})
+    run_case("t2", tmp_path / "full", ranks=2, sets=sets, extra=["-cpm_max_steps", "40"])
+    run_case("t2", tmp_path / "first", ranks=2, sets=sets, extra=["-cpm_max_steps", "20"])
+    restart(tmp_path / "first" / "checkpoint.h5", tmp_path / "cont", 2, ["-cpm_max_steps", "40"])
+    a, c = final_snapshot(tmp_path / "full"), final_snapshot(tmp_path / "cont")
+    assert a["step"] == c["step"] == 40
+    for k in ("position", "velocity", "pressure", "free_surface"):
+        assert np.array_equal(a[k], c[k]), f"{k} differs after a restart with the surface rows"
+    # the rows were on after the restart: the paper's surface particles hold exactly 0
+    surface = (c["kind"] == 0) & (c["free_surface"] > 0)
+    assert surface.any() and np.count_nonzero(c["pressure"][surface] > 0) > 0.5 * surface.sum()
+    sa, sc = (json.loads((tmp_path / n / "summary.json").read_text()) for n in ("full", "cont"))
+    assert sa["stencil_fallbacks"] == sc["stencil_fallbacks"]
+    assert (tmp_path / "full" / "timeseries.csv").read_text() == (tmp_path / "cont" / "timeseries.csv").read_text()
+
+
 @pytest.mark.parametrize("ranks", [1, 3])
 def test_other_rank_count_differs_at_solver_tolerance(t2_runs, ranks):
     out = t2_runs / f"cont{ranks}"

@@ -16,6 +16,19 @@
 
 namespace cpm::wls {
 
+/// The stored coefficients' type. The fit is done in double; the coefficients are kept in single
+/// precision: they are the largest per-particle storage (three per neighbour entry, 27 entries a
+/// particle), and each term c_k (f_j - f_i) of an operator then carries a relative error of at
+/// most 2^-24, far below the fit's own truncation error and the PPE's tolerance
+/// (docs/performance.md, session 32). `-DCPM_DOUBLE_STENCILS=ON` at configure time keeps them in
+/// double, to check that a result does not depend on it.
+#ifdef CPM_DOUBLE_STENCILS
+using Coef = double;
+#else
+using Coef = float;
+#endif
+inline constexpr const char *coef_precision = sizeof(Coef) == sizeof(double) ? "double" : "single";
+
 enum class Weight { mps, quartic };
 /// w(r) for support radius rd: MPS r_d/r - 1, or the quartic spline 1 - 6q^2 + 8q^3 - 3q^4.
 Real weight(Weight kind, Real r, Real rd) noexcept;
@@ -32,7 +45,7 @@ enum Order : std::uint8_t { order_none = 0, order_first = 1, order_second = 2 };
 
 class Stencils {
 public:
-  std::vector<Real> gx, gy, lap; ///< per CSR entry
+  std::vector<Coef> gx, gy, lap; ///< per CSR entry
   std::vector<std::uint8_t> order; ///< per owned particle
   std::size_t n_second = 0, n_first = 0, n_none = 0;
 
@@ -68,7 +81,7 @@ public:
   /// Frees the Laplacian's coefficients once the step's last reader (the PPE assembly) is done:
   /// they are a third of the stencils' memory, and the PPE solve that follows needs the room
   /// (docs/performance.md, memory). The next build() makes them again.
-  void release_laplacian() { std::vector<Real>().swap(lap); }
+  void release_laplacian() { std::vector<Coef>().swap(lap); }
   Real laplacian(const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i) const noexcept
   {
     Real s = 0;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 
 using namespace cpm;
@@ -43,6 +44,17 @@ Built build(const Cloud &c, Real l0, Real ratio, wls::Weight w = wls::Weight::mp
 }
 
 bool interior(const Cloud &c, std::size_t i, Real lo, Real hi) { return c.x[i] > lo && c.x[i] < hi && c.y[i] > lo && c.y[i] < hi; }
+
+/// What storing the coefficients as wls::Coef may cost an operator at particle i: each stored
+/// c_k is the double fit's value times (1 + d), |d| <= half an ulp, so the sum of c_k (f_j - f_i)
+/// moves by at most that times the sum of |c_k (f_j - f_i)|. Zero when Coef is double.
+Real rounding_bound(const std::vector<wls::Coef> &c, const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i)
+{
+  if (sizeof(wls::Coef) == sizeof(Real)) return 0;
+  Real s = 0;
+  for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) s += std::fabs(c[k] * (f[nl[k]] - f[i]));
+  return 0.5 * std::numeric_limits<wls::Coef>::epsilon() * s;
+}
 } // namespace
 
 class Polynomial : public ::testing::TestWithParam<std::tuple<double, bool, int>> {};
@@ -66,9 +78,11 @@ TEST_P(Polynomial, ExactForQuadratics)
     Real gx, gy;
     b.st.gradient(b.nl, field, i, &gx, &gy);
     const Real lap = b.st.laplacian(b.nl, field, i);
-    EXPECT_NEAR(gx, bx + 2 * d * c.x[i] + e * c.y[i], 1e-9);
-    EXPECT_NEAR(gy, cy + e * c.x[i] + 2 * f * c.y[i], 1e-9);
-    EXPECT_NEAR(lap, 2 * d + 2 * f, 1e-6 * (2 * d + 2 * f));
+    // the double fit is exact to 1e-9 (1e-6 relative for the Laplacian) here; the stored
+    // coefficients' rounding adds its bound
+    EXPECT_NEAR(gx, bx + 2 * d * c.x[i] + e * c.y[i], 1e-9 + rounding_bound(b.st.gx, b.nl, field, i));
+    EXPECT_NEAR(gy, cy + e * c.x[i] + 2 * f * c.y[i], 1e-9 + rounding_bound(b.st.gy, b.nl, field, i));
+    EXPECT_NEAR(lap, 2 * d + 2 * f, 1e-6 * (2 * d + 2 * f) + rounding_bound(b.st.lap, b.nl, field, i));
     ++tested;
   }
   EXPECT_GT(tested, 5);
@@ -139,8 +153,8 @@ TEST(Fallback, FewNeighboursGiveFirstOrderOrNone)
     if (st.order[i] != wls::order_first) continue;
     Real gx, gy;
     st.gradient(nl, f, i, &gx, &gy);
-    EXPECT_NEAR(gx, 3.0, 1e-9);
-    EXPECT_NEAR(gy, -2.0, 1e-9);
+    EXPECT_NEAR(gx, 3.0, 1e-9 + rounding_bound(st.gx, nl, f, i));
+    EXPECT_NEAR(gy, -2.0, 1e-9 + rounding_bound(st.gy, nl, f, i));
   }
   // an isolated particle has no stencil at all
   std::vector<Real> x1{0, 1}, y1{0, 0};
