@@ -50,6 +50,7 @@ void NeighborList::cell_order(const std::vector<Real> &x, const std::vector<Real
   bin(make_grid(x, y, n, cell), x, y, n, m_cell_of, m_cell_start);
   perm.resize(n);
   for (std::size_t i = 0; i < n; ++i) perm[m_cell_start[m_cell_of[i]]++] = i;
+  release(m_cell_of);
 }
 
 void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y, std::size_t n_owned, std::size_t n_total, Real radius,
@@ -120,6 +121,10 @@ void NeighborList::build(const std::vector<Real> &x, const std::vector<Real> &y,
     m_offset[i + 1] = n;
   }
   m_index.resize(n);
+  // the cells and the cell-sorted copies (24 bytes a particle and ghost) are rebuilt at every call: given back
+  // now instead of held through the step's memory peak, the PPE solve, whose blocks can then
+  // take their place in the heap
+  release(m_cell_of), release(m_cell_items), release(m_cell_x), release(m_cell_y);
 }
 
 } // namespace cpm::neighbors

@@ -1,5 +1,6 @@
 /// \file particle_store.cpp
 /// \brief SoA storage operations: resize, pack/unpack of persistent records, permutation, compaction.
+#include <cpm/core/buffers.hpp>
 #include <cpm/particles/particle_store.hpp>
 #include <cstring>
 #include <type_traits>
@@ -58,6 +59,7 @@ void ParticleStore::permute_owned(const std::vector<std::size_t> &perm)
   for (auto *f : {&x, &y, &u, &v, &p, &nx, &ny, &vol}) gather(*f, perm, n_owned, m_scratch);
   gather(gid, perm, n_owned, m_scratch), gather(link, perm, n_owned, m_scratch);
   gather(body, perm, n_owned, m_scratch), gather(kind, perm, n_owned, m_scratch);
+  release(m_scratch); // not held through the step (include/cpm/core/buffers.hpp)
 }
 
 void ParticleStore::compact_owned(const std::vector<std::uint8_t> &keep)

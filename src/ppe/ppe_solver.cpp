@@ -288,6 +288,7 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscCall(VecGetArray(m_b, &b));
   std::copy(m_rhs.begin(), m_rhs.end(), b);
   PetscCall(VecRestoreArray(m_b, &b));
+  release(m_rhs);
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -1,5 +1,6 @@
 /// \file integrator.cpp
 /// \brief The CPM projection step, its regularisation (collision, shifting) and its safety checks.
+#include <cpm/core/buffers.hpp>
 #include <cpm/core/error.hpp>
 #include <cpm/core/events.hpp>
 #include <cpm/surface/free_surface.hpp>
@@ -242,6 +243,7 @@ PetscErrorCode Integrator::decompose(StepContext *ctx)
   if (ctx) ctx->n_moved = moved;
   m_nl.cell_order(ps.x, ps.y, ps.n_owned, m_prm.r_d, m_perm);
   ps.permute_owned(m_perm);
+  release(m_perm);
   PetscCall(m_halo.build(m_comm, m_slabs, m_prm.halo_width, ps));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -402,7 +404,7 @@ PetscErrorCode Integrator::refresh_geometry()
   PetscFunctionBeginUser;
   PetscCall(decompose(nullptr));
   PetscCall(build_geometry(nullptr));
-  m_sum_at_rows.clear(); // no PPE source follows at these positions
+  release(m_sum_at_rows); // no PPE source follows at these positions
   PetscCall(m_halo.update({&particles.p}));
   m_walls.dummy_pressure(particles, m_prm.rho, m_prm.gx, m_prm.gy);
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -580,7 +582,7 @@ void Integrator::pressure_source(Real dt)
     }
     m_src[i] = s;
   }
-  m_sum_at_rows.clear(); // valid at these positions only
+  release(m_sum_at_rows); // valid at these positions only
 }
 
 void Integrator::update_density()
@@ -914,7 +916,9 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     PetscInt n = m_ppe.surface_fallbacks() + m_surface_no_normal;
     PetscCallMPI(MPI_Allreduce(&n, &ctx.surface_row_fallbacks, 1, MPIU_INT, MPI_SUM, m_comm));
   }
-  if (m_projections == 1) m_st.release_laplacian(); // a repeated projection assembles again
+  // the assembly was the last reader of the Laplacian, the densities' 1 / rho and the entries'
+  // mask (a repeated projection assembles again): given back before the solve, the step's peak
+  if (m_projections == 1) m_st.release_laplacian(), release(m_inv_rho), release(m_active);
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",
@@ -929,6 +933,10 @@ PetscErrorCode Integrator::step(StepContext &ctx)
       }
   }
   PetscCall(check_finite(ctx, "pressure"));
+  // the system is not read after its solve (a repeated projection assembles again): its
+  // matrices, the AMG hierarchy and the Krylov vectors go now, so that the regularisation and the
+  // next step's neighbour list and stencils reuse their heap instead of adding to it
+  if (m_projections == 1) PetscCall(m_ppe.release_system());
   clamp_negative_pressure(ctx);
   PetscCall(m_halo.update({&ps.p}));
   m_walls.dummy_pressure(ps, m_prm.rho, m_prm.gx, m_prm.gy);
@@ -968,6 +976,8 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     m_jumps.check_since_mark(Stage::shifting, ps);
   }
   PetscCall(PetscLogEventEnd(events::regularise, 0, 0, 0, 0));
+  // the step's scratch from the corrector on: not read again before the next step writes it
+  for (auto *v : {&m_us, &m_vs, &m_u0, &m_v0, &m_du, &m_dv, &m_dx, &m_dy, &m_sn_x, &m_sn_y, &m_lu, &m_lv}) release(*v);
   PetscCall(check_finite(ctx, "velocity or position"));
   move_bodies(ctx.t + dt, dt);
   m_jumps.mark(ps);
@@ -976,6 +986,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   PetscCall(check_motion(ctx));
   count_crossings();
   PetscCall(report_jumps(ctx));
+  for (auto *v : {&m_x0, &m_y0, &m_src, &m_weight}) release(*v); // the last readers are above
 
   Real vmax = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i)

@@ -44,18 +44,21 @@ def test_rebalancing_keeps_the_slab_weights_even(runs):
 
 
 def test_the_physics_does_not_depend_on_the_cut(runs):
-    # A re-cut changes only the order of the PPE's sums, as another rank count does; the surge
-    # amplifies that to a few ppm by T = 2 (measured: front 1.2e-6 / 4.1e-6 on 2 / 3 ranks, against
-    # 1.2e-6 from 2 -> 3 ranks without re-cuts; kinetic energy 2.4e-5, where splash particles
-    # dominate, and 2e-4 from 2 -> 3 ranks alone). The bounds are 1000x below the resolution error
-    # (3% from l0 = 0.04 to 0.03).
+    # A re-cut changes only the order of the sums, as another rank count does, and the surge
+    # amplifies that by T = 2 (session 32, this code: front 6.8e-10 / 7.7e-10 on 2 / 3 ranks with
+    # the stencils in double, 1.1e-9 / 0.9e-9 in single precision; sessions before measured up to
+    # 4.1e-6). The bounds are 1000x below the resolution error (3% from l0 = 0.04 to 0.03). The
+    # sample times follow the CFL step, and so the fastest particle: they differ by 5.5e-10 /
+    # 9.2e-10 relative in double and 1.3e-9 / 1.7e-9 in single precision (a coefficient whose fit
+    # sits at a float's rounding boundary moves by one float, 6e-8 of it). Asked to agree to
+    # 1e-8, some 1e5 times finer than a step.
     fixed = load_run(str(runs / "fixed")).series
     for name in ("balanced", "balanced3"):
         other = load_run(str(runs / name)).series
         # the shorter run's last row is its end state, off the sampling grid: leave it out
         n = min(len(fixed["t"]), len(other["t"]))
         n -= len(fixed["t"]) != len(other["t"])
-        assert np.allclose(fixed["t"][:n], other["t"][:n], rtol=1e-9, atol=0), name
+        assert np.allclose(fixed["t"][:n], other["t"][:n], rtol=1e-8, atol=0), name
         for col, tol in (("front.x", 1e-5), ("column.h", 1e-5)):
             scale = np.abs(fixed[col]).max()
             assert np.abs(fixed[col][:n] - other[col][:n]).max() < tol * scale, (name, col)

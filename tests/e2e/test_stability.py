@@ -88,12 +88,17 @@ STILL = {"resolution.l0": 0.05, "time.dt": 5e-3, "time.end": 10, "output.snapsho
 def test_velocity_scaled_shifting_leaves_still_water_still(tmp_path):
     """The long still-water instability (docs/stability.md) is fed by per-step shifting, which moves
     particles of still water; shifting scaled by each particle's speed does not, so the lattice keeps
-    round-off level motion where the per-step default already stirs 1e-8 J/m within 10 s."""
+    round-off level motion where the per-step default already stirs 1e-8 J/m within 10 s.
+    Round-off level is the stencils' storage: with the coefficients in single precision (the
+    default build) the lattice's symmetry holds to 2^-24 of each term, and the tank moves at
+    1e-8 m/s (3.7e-13 J/m by 10 s; 1.1e-16 with them in double). Both seed the same slow growth
+    (2.3e-11 and 8.1e-14 J/m by 100 s, docs/performance.md session 32), far below the default's."""
     run_case("hydrostatic", tmp_path / "step", ranks=1, sets=STILL)
     run_case("hydrostatic", tmp_path / "velocity", ranks=1, sets=STILL | {"numerics.shifting.scaling": "velocity", "numerics.shifting.coefficient": 2})
     step, vel = (load_run(str(tmp_path / n)).series for n in ("step", "velocity"))
+    precision = load_run(str(tmp_path / "velocity")).provenance["stencil_precision"]
     assert step["energy.ke"][1:].min() > 1e-9
-    assert vel["energy.ke"].max() < 1e-13
+    assert vel["energy.ke"].max() < (1e-13 if precision == "double" else 1e-11)
     assert np.abs(vel["level.h"] - 0.5).max() < 1e-7
 
 

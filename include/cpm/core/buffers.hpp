@@ -20,4 +20,10 @@ template <class T> void reserve_fresh(std::vector<T> &v, std::size_t n)
   v.reserve(n + n / 16);
 }
 
+/// \brief Gives a per-step buffer's storage back once the step no longer reads it (clear() keeps
+/// the capacity). The heap never shrinks in this process (SuperLU_DIST turns glibc's trimming
+/// off, src/core/memory.cpp), so what matters is that the blocks of a later phase can reuse it:
+/// a buffer held from one step's phase to the next step's counts in the PPE solve's peak.
+template <class T> void release(std::vector<T> &v) { std::vector<T>().swap(v); }
+
 } // namespace cpm

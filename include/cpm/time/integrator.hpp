@@ -161,6 +161,8 @@ public:
   const decomp::SlabPartition &slabs() const { return m_slabs; }
   const neighbors::NeighborList &neighbor_list() const { return m_nl; }
   const wls::Stencils &stencils() const { return m_st; }
+  /// The neighbour entries' stencil mask of the last geometry build; empty once a step's PPE is
+  /// assembled (its last reader; given back before the solve, the memory peak).
   const std::vector<std::uint8_t> &active() const { return m_active; }
   const boundary::WallState &walls() const { return m_walls; }
   ppe::PpeSolver &ppe_solver() { return m_ppe; }
