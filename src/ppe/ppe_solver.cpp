@@ -342,6 +342,17 @@ PetscErrorCode PpeSolver::release_system()
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode PpeSolver::release_solved_system()
+{
+  PetscFunctionBeginUser;
+  if (m_reuse_max > 0) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(destroy_matrices());
+  PetscCall(VecDestroy(&m_b));
+  PetscCall(VecDestroy(&m_x));
+  if (m_ksp && !m_ksp_fresh) PetscCall(KSPReset(m_ksp));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode PpeSolver::destroy_matrices()
 {
   PetscFunctionBeginUser;

@@ -918,7 +918,9 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   }
   // the assembly was the last reader of the Laplacian, the densities' 1 / rho and the entries'
   // mask (a repeated projection assembles again): given back before the solve, the step's peak
-  if (m_projections == 1) m_st.release_laplacian(), release(m_inv_rho), release(m_active);
+  // (the study's matrix-free blend reads the mask in its products: kept for it)
+  if (m_projections == 1) m_st.release_laplacian(), release(m_inv_rho);
+  if (m_projections == 1 && m_exact_projection == 0) release(m_active);
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",
@@ -936,7 +938,7 @@ PetscErrorCode Integrator::step(StepContext &ctx)
   // the system is not read after its solve (a repeated projection assembles again): its
   // matrices, the AMG hierarchy and the Krylov vectors go now, so that the regularisation and the
   // next step's neighbour list and stencils reuse their heap instead of adding to it
-  if (m_projections == 1) PetscCall(m_ppe.release_system());
+  if (m_projections == 1) PetscCall(m_ppe.release_solved_system());
   clamp_negative_pressure(ctx);
   PetscCall(m_halo.update({&ps.p}));
   m_walls.dummy_pressure(ps, m_prm.rho, m_prm.gx, m_prm.gy);

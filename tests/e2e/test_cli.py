@@ -43,17 +43,22 @@ def test_outputs_and_overrides(tmp_path, exe):
 
 def test_memory_lean_lowers_the_peak_and_changes_no_result(tmp_path, exe):
     """-cpm_memory_lean returns freed blocks to the kernel, which the executable's libraries
-    (SuperLU_DIST through PETSc) turn off at load: the Laplacian's coefficients, freed after the
-    PPE assembly, and the preconditioner, freed before the next stencils, then share their pages.
-    Measured on this dam break (54,862 particles): 157.2 against 150.0 MB, 7.2 MB or 130 bytes a
-    particle (docs/performance.md, session 29). The allocator moves no number."""
+    (SuperLU_DIST through PETSc) turn off at load. Session 29 measured the peak on this dam break
+    (54,862 particles) 157.2 against 150.0 MB. Since session 32 the default gives each step's
+    buffers back as soon as the step has read them, so that the next phase reuses them, and here
+    the peaks are the same (120.7 against 120.4 MiB; on T2 at l0 = 0.005 on 2 ranks the option
+    still takes 40 bytes a particle off, docs/performance.md). What the option changes is where
+    the freed blocks go: back to the kernel, so the end's anonymous memory is lower (measured 80.6
+    against 73.3 MiB). The allocator moves no number."""
     sets = {"resolution.l0": 0.0063, "output.snapshot_interval": 0}
     runs = {}
     for name, extra in (("default", []), ("lean", ["-cpm_memory_lean"])):
         run_case("dam_break", tmp_path / name, 1, sets, extra=["-cpm_max_steps", "4"] + extra)
         runs[name] = load_run(str(tmp_path / name))
-    drop = runs["default"].summary["memory"]["peak_rss_bytes"] - runs["lean"].summary["memory"]["peak_rss_bytes"]
-    assert drop > 3 * 2 ** 20, f"the peak fell by {drop / 2 ** 20:.1f} MiB"
+    default, lean = (runs[n].summary["memory"] for n in ("default", "lean"))
+    returned = default["end_anonymous_bytes"] - lean["end_anonymous_bytes"]
+    assert returned > 3 * 2 ** 20, f"the freed blocks that went back: {returned / 2 ** 20:.1f} MiB"
+    assert lean["peak_rss_bytes"] < default["peak_rss_bytes"] + 2 ** 20, (lean, default)
     assert (tmp_path / "default" / "timeseries.csv").read_text() == (tmp_path / "lean" / "timeseries.csv").read_text()
 
 

@@ -105,6 +105,11 @@ public:
   /// are not held at once. Nothing with -ppe_pc_reuse_max, whose set-up must outlive the step.
   /// Collective.
   PetscErrorCode release_system();
+  /// The same once the step's solve is done, but the KSP is only reset (its set-up, operators and
+  /// Krylov vectors freed; its viewers kept open, so that a -ppe_ksp_view_mat dump is completed
+  /// when it is destroyed): release_system() at the next step makes the fresh one. Nothing with
+  /// -ppe_pc_reuse_max. Collective.
+  PetscErrorCode release_solved_system();
   /// \brief Solve with ps.p as the initial guess; owned p updated (unknowns solved, others 0). Collective.
   PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
   /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
