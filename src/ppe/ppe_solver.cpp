@@ -334,11 +334,8 @@ std::size_t PpeSolver::surface_row(const particles::ParticleStore &ps, const nei
 PetscErrorCode PpeSolver::release_system()
 {
   PetscFunctionBeginUser;
-  if (m_reuse_max > 0) PetscFunctionReturn(PETSC_SUCCESS);
-  PetscCall(destroy_matrices());
-  PetscCall(VecDestroy(&m_b));
-  PetscCall(VecDestroy(&m_x));
-  if (!m_ksp_fresh) PetscCall(renew_ksp());
+  PetscCall(release_solved_system());
+  if (m_reuse_max == 0 && !m_ksp_fresh) PetscCall(renew_ksp());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
