@@ -9,6 +9,7 @@
 /// to a first-order fit (gradient only) or to no stencil; the fallbacks are counted.
 /// Pure numerics, not collective. Reference: CPM paper Eqs. 9-12.
 #pragma once
+#include <cpm/core/buffers.hpp>
 #include <cpm/core/types.hpp>
 #include <cpm/neighbors/neighbor_list.hpp>
 #include <cstdint>
@@ -81,7 +82,7 @@ public:
   /// Frees the Laplacian's coefficients once the step's last reader (the PPE assembly) is done:
   /// they are a third of the stencils' memory, and the PPE solve that follows needs the room
   /// (docs/performance.md, memory). The next build() makes them again.
-  void release_laplacian() { std::vector<Coef>().swap(lap); }
+  void release_laplacian() { release(lap); }
   Real laplacian(const neighbors::NeighborList &nl, const std::vector<Real> &f, std::size_t i) const noexcept
   {
     Real s = 0;
