@@ -442,6 +442,7 @@ PetscErrorCode Simulation::restore_run_state()
   }
   m_particle_steps = S.ints["particle_steps"], m_ppe_its_total = S.ints["ppe_its_total"], m_ppe_its_max = S.ints["ppe_its_max"];
   m_ppe_rows_total = S.ints["ppe_rows_total"], m_ppe_resized = S.ints["ppe_resized"], m_ppe_reused = S.ints["ppe_reused"], m_ppe_fallbacks = S.ints["ppe_reuse_fallbacks"];
+  m_ppe_stencil_steps = S.ints.count("ppe_stencil_steps") ? S.ints["ppe_stencil_steps"] : 0; // absent before the stencil operator
   m_ppe_pmat_fallbacks = S.ints.count("ppe_pmat_fallbacks") ? S.ints["ppe_pmat_fallbacks"] : 0;
   m_integ.ppe_solver().set_rest_left(S.ints.count("ppe_rest_left") ? (PetscInt)S.ints["ppe_rest_left"] : 0);
   m_fallback_first = S.ints["fallback_first"], m_fallback_none = S.ints["fallback_none"], m_fallback_surface = S.ints["fallback_surface"];
@@ -568,6 +569,7 @@ PetscErrorCode Simulation::make_state(const time::StepContext &ctx, const std::v
   S.ints["particles_fluid"] = m_counts[0], S.ints["particles_wall"] = m_counts[1], S.ints["particles_dummy"] = m_counts[2];
   S.ints["particle_steps"] = m_particle_steps, S.ints["ppe_its_total"] = m_ppe_its_total, S.ints["ppe_its_max"] = m_ppe_its_max;
   S.ints["ppe_rows_total"] = m_ppe_rows_total, S.ints["ppe_resized"] = m_ppe_resized, S.ints["ppe_reused"] = m_ppe_reused, S.ints["ppe_reuse_fallbacks"] = m_ppe_fallbacks;
+  S.ints["ppe_stencil_steps"] = m_ppe_stencil_steps;
   S.ints["ppe_pmat_fallbacks"] = m_ppe_pmat_fallbacks, S.ints["ppe_rest_left"] = m_integ.ppe_solver().rest_left();
   S.ints["fallback_first"] = m_fallback_first, S.ints["fallback_none"] = m_fallback_none, S.ints["fallback_surface"] = m_fallback_surface;
   S.ints["dry_contact"] = m_dry_contact, S.ints["sparse_surface"] = m_sparse_surface, S.ints["rebalances"] = ctx.rebalances;
@@ -710,6 +712,7 @@ PetscErrorCode Simulation::run()
     m_ppe_its_total += m_ctx.ppe.iterations;
     m_ppe_its_max = std::max<long long>(m_ppe_its_max, m_ctx.ppe.iterations);
     m_ppe_rows_total += m_ctx.ppe.rows_global, m_ppe_resized += m_ctx.ppe.resized, m_ppe_reused += m_ctx.ppe.reused, m_ppe_fallbacks += m_ctx.ppe.reuse_fallback;
+    m_ppe_stencil_steps += m_ctx.ppe.stencil_operator;
     m_ppe_pmat_fallbacks += m_ctx.ppe.pmat_fallback;
     m_migrated += m_ctx.n_moved;
     m_fallback_first += m_ctx.stencil_first, m_fallback_none += m_ctx.stencil_none, m_fallback_surface += m_ctx.surface_fallbacks;
@@ -812,7 +815,8 @@ std::string Simulation::provenance_json() const
   KSPType ksp_type = nullptr;
   PCType pc_type = nullptr;
   PC pc;
-  KSP ksp = const_cast<time::Integrator &>(m_integ).ppe_solver().ksp();
+  const ppe::PpeSolver &ppe = const_cast<time::Integrator &>(m_integ).ppe_solver();
+  KSP ksp = ppe.ksp();
   if (ksp) {
     KSPGetType(ksp, &ksp_type);
     if (!KSPGetPC(ksp, &pc)) PCGetType(pc, &pc_type);
@@ -821,7 +825,7 @@ std::string Simulation::provenance_json() const
   o << "{\"code\": \"cpm-petsc\", \"version\": \"" << version_string << "\", \"git_sha\": \"" << git_sha << "\", \"ranks\": " << m_size
     << ", \"host\": \"" << json_escape(host) << "\", \"petsc\": \"" << json_escape(petsc_ver) << "\", \"hypre\": \"" << HYPRE_RELEASE_VERSION
     << "\", \"stencil_precision\": \"" << wls::coef_precision << "\", \"hdf5\": \"" << h5maj << "." << h5min << "." << h5rel << "\", \"mpi\": \"" << json_escape(mpi) << "\", \"command_line\": \"" << json_escape(m_command_line)
-    << "\", \"petsc_options\": \"" << json_escape(opts ? opts : "") << "\", \"ppe_ksp_type\": \"" << (ksp_type ? ksp_type : "") << "\", \"ppe_pc_type\": \""
+    << "\", \"petsc_options\": \"" << json_escape(opts ? opts : "") << "\", \"ppe_operator\": \"" << ppe.operator_option() << "\", \"ppe_ksp_type\": \"" << (ksp_type ? ksp_type : "") << "\", \"ppe_pc_type\": \""
     << (pc_type ? pc_type : "") << "\", \"started\": \"" << m_started << "\", \"ended\": \"" << m_ended << "\", \"status\": \"" << m_status
     << "\", \"segment\": " << m_segment << ", \"restarted_from\": \"" << json_escape(m_restart_path) << "\", \"resolved_case\": \"resolved_case.yaml\"}";
   PetscFree(opts);
@@ -933,7 +937,7 @@ bool Simulation::write_summary_file(double wall_s, const std::string &phases, co
   js << "  \"memory\": " << m_memory_json << ",\n";
   js << "  \"ppe\": {\"mean_iterations\": " << num(steps ? (double)m_ppe_its_total / steps : 0) << ", \"max_iterations\": " << m_ppe_its_max
      << ", \"solve_time_s\": " << num(ppe_solve_time) << ", \"mean_rows\": " << num(steps ? (double)m_ppe_rows_total / steps : 0)
-     << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks
+     << ", \"stencil_operator_steps\": " << m_ppe_stencil_steps << ", \"resized_steps\": " << m_ppe_resized << ", \"reused_steps\": " << m_ppe_reused << ", \"reuse_fallbacks\": " << m_ppe_fallbacks
      << ", \"pmat_fallbacks\": " << m_ppe_pmat_fallbacks << "},\n";
   js << "  \"phases_s\": {" << phases << "},\n";
   js << "  \"communication_per_step\": {" << comm << "},\n";

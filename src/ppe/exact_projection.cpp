@@ -183,17 +183,12 @@ PetscErrorCode PpeSolver::study_apply_dg(std::vector<Real> &p, bool offsets, std
 PetscErrorCode PpeSolver::study_blend_mult(Mat shell, Vec x, Vec y)
 {
   PpeSolver *self;
-  const PetscScalar *xa;
   PetscScalar *ya;
   PetscFunctionBeginUser;
   PetscCall(MatShellGetContext(shell, &self));
   const particles::ParticleStore &ps = *self->m_shell.ps;
   PetscCall(MatMult(self->m_A, x, y));
-  self->m_sp.assign(ps.size(), 0.0);
-  PetscCall(VecGetArrayRead(x, &xa));
-  for (std::size_t i = 0; i < ps.n_owned; ++i)
-    if (ps.row[i] >= 0) self->m_sp[i] = xa[ps.row[i] - self->m_row_begin];
-  PetscCall(VecRestoreArrayRead(x, &xa));
+  PetscCall(self->unknowns_by_particle(ps, x, self->m_sp));
   PetscCall(self->study_apply_dg(self->m_sp, false, self->m_sdg));
   PetscCall(VecGetArray(y, &ya));
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
@@ -285,6 +280,7 @@ PetscErrorCode PpeSolver::blend_exact_projection(const particles::ParticleStore 
 {
   PetscFunctionBeginUser;
   PetscCheck(region == BlendRegion::all || !pc_operator, m_comm, PETSC_ERR_SUP, "the assembled blend acts on every fluid row");
+  PetscCall(assemble_operator()); // the blend is made from the Laplacian's entries
   PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
   PetscCall(study_blend_rows(ps, nl, c, region, halo));
   m_op_pmat = pc_operator ? PETSC_TRUE : PETSC_FALSE;

@@ -32,13 +32,13 @@ std::size_t sort_and_merge(RowEntry *e, std::size_t n) noexcept
   return m;
 }
 
-/// Appends one row (sorted, merged) to the PPE matrix's split CSR a and, when p is given, to its
-/// sparsified preconditioning matrix's, in one pass: columns in [lo, hi) go to the local blocks
+/// Appends one row (sorted, merged) to the PPE matrix's split CSR a and to its sparsified
+/// preconditioning matrix's p, each when given, in one pass: columns in [lo, hi) go to the local blocks
 /// (renumbered from 0), the others to the off-process blocks, each in column order. In p,
 /// off-diagonals with |value| < cut are lumped into the diagonal at column self, summed in the
 /// order local entries first, then the off-process ones (a second pass, only in the rows at a
 /// slab edge that drop any).
-void append_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, SplitCsr &a, SplitCsr *p, PetscScalar cut, PetscInt self)
+void append_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, SplitCsr *a, SplitCsr *p, PetscScalar cut, PetscInt self)
 {
   assert(!p || self >= 0); // lumping needs the diagonal to take the sum
   std::size_t diag_at = SIZE_MAX;
@@ -48,8 +48,8 @@ void append_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, Spli
     const PetscInt col = e[q].col;
     const PetscScalar v = e[q].val;
     const bool local = col >= lo && col < hi;
-    if (local) a.dj.push_back(col - lo), a.da.push_back(v);
-    else a.oj.push_back(col), a.oa.push_back(v);
+    if (a && local) a->dj.push_back(col - lo), a->da.push_back(v);
+    else if (a) a->oj.push_back(col), a->oa.push_back(v);
     if (!p) continue;
     if (col == self) {
       diag_at = p->da.size();
@@ -61,7 +61,7 @@ void append_row(const RowEntry *e, std::size_t n, PetscInt lo, PetscInt hi, Spli
     if (local) p->dj.push_back(col - lo), p->da.push_back(v);
     else p->oj.push_back(col), p->oa.push_back(v);
   }
-  a.di.push_back((PetscInt)a.dj.size()), a.oi.push_back((PetscInt)a.oj.size());
+  if (a) a->di.push_back((PetscInt)a->dj.size()), a->oi.push_back((PetscInt)a->oj.size());
   if (!p) return;
   for (std::size_t q = 0; q < n && off_dropped; ++q)
     if ((e[q].col < lo || e[q].col >= hi) && std::fabs(e[q].val) < cut) lumped += e[q].val;
@@ -134,9 +134,15 @@ PetscErrorCode PpeSolver::setup(MPI_Comm comm)
                              m_reuse_growth, &m_reuse_growth, nullptr));
   PetscCall(PetscOptionsReal("-pc_drop_tol", "precondition with the PPE matrix less its off-diagonals below this fraction of the row's largest (0: none dropped)",
                              "PpeSolver::assemble", m_drop_tol, &m_drop_tol, nullptr));
+  const char *const operators[] = {"stencils", "assembled"};
+  PetscInt which = (PetscInt)m_operator;
+  PetscCall(PetscOptionsEList("-operator", "the operator the Krylov method multiplies by: the stencils' product, or the assembled matrix", "PpeSolver::assemble",
+                              operators, 2, operators[which], &which, nullptr));
+  m_operator = (Operator)which;
   PetscCall(PetscOptionsInt("-pc_drop_rest", "after the sparsified preconditioner fails, precondition with the whole matrix for this many steps", "PpeSolver::solve",
                             m_drop_rest, &m_drop_rest, nullptr));
   PetscOptionsEnd();
+  PetscCall(PetscOptionsHasName(nullptr, "ppe_", "-ksp_view_mat", &m_view_mat));
   PetscCheck(m_reuse_max >= 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_max must be >= 0 (steps), got %" PetscInt_FMT, m_reuse_max);
   PetscCheck(m_reuse_growth >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_reuse_growth must be >= 1, got %g", (double)m_reuse_growth);
   PetscCheck(m_drop_tol >= 0 && m_drop_tol < 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-ppe_pc_drop_tol must be in [0, 1), got %g", (double)m_drop_tol);
@@ -184,12 +190,13 @@ PetscErrorCode PpeSolver::number_rows(particles::ParticleStore &ps, const wls::S
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (ps.row[i] >= 0) ps.row[i] += m_row_begin;
   PetscCall(halo.update(ps.row));
+  m_halo = &halo;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
-                                   const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
-                                   const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode)
+                                   const boundary::WallState &walls, const std::vector<Real> &source, const std::vector<Real> &inv_rho, Real rho0, Real gx,
+                                   Real gy, WallRowMode wall_mode)
 {
   PetscFunctionBeginUser;
   PetscCheck(st.lap.size() == nl.size(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "PPE assembly needs the step's Laplacian stencils (released after the last assembly)");
@@ -198,15 +205,20 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   // reference until the next KSPSetOperators; nothing reads it before that, and a reused
   // preconditioner is allowed only for hypre, which holds its own copy)
   PetscCall(destroy_matrices());
+  m_in = {&ps, &nl, &st, &walls, &source, &inv_rho, rho0, gx, gy, wall_mode};
   m_csr.clear(), m_pcsr.clear();
   m_rhs.assign(m_n_local, 0.0);
   m_surface_fallbacks = 0;
   const bool sparsify = m_drop_tol > 0 && m_rest_left == 0;
+  // the stencil product needs a preconditioner built from another matrix than the operator's
+  // entries, and a dump of the operator needs them
+  m_stencil_op = m_operator == Operator::stencils && sparsify && !m_view_mat && m_halo;
   // a row has at most its neighbours and its diagonal: room for that up front, so the local
   // block never grows by doubling while it is filled (only the part written becomes resident)
   const std::size_t bound = nl.size() + ps.n_owned;
-  reserve_fresh(m_csr.dj, bound), reserve_fresh(m_csr.da, bound);
+  if (!m_stencil_op) reserve_fresh(m_csr.dj, bound), reserve_fresh(m_csr.da, bound);
   if (sparsify) reserve_fresh(m_pcsr.dj, bound), reserve_fresh(m_pcsr.da, bound);
+  if (m_stencil_op) index_columns();
   const PetscInt col_lo = m_row_begin, col_hi = m_row_begin + m_n_local;
   // one row's entries, written by index: a row has at most its neighbours and its diagonal
   std::size_t longest = 0;
@@ -216,55 +228,20 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   PetscInt r = 0;
   for (std::size_t i = 0; i < ps.n_owned; ++i) {
     if (ps.row[i] < 0) continue;
-    std::size_t len = 0;
-    Real diag = 0, rhs = -source[i];
-    Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
-    walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
-    if (m_surf_nx && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
-      len = surface_row(ps, nl, st, walls, i, inv_rho[i], rho0, gx, gy, e, &diag, &rhs);
-    } else if (wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
-      // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
-      Real wsum = 0, scale = 0;
-      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) scale = std::max(scale, std::fabs(st.lap[k] * inv_rho[i]));
-      for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-        const std::size_t j = nl[k];
-        if ((Kind)ps.kind[j] != Kind::fluid) continue;
-        const Real w = wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius);
-        wsum += w;
-      }
-      scale = scale > 0 ? 4 * scale : 1.0;
-      rhs = 0;
-      for (std::size_t k = nl.begin(i); k < nl.end(i) && wsum > 0; ++k) {
-        const std::size_t j = nl[k];
-        if ((Kind)ps.kind[j] != Kind::fluid) continue;
-        const Real w = scale * wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), wall_mode.radius) / wsum;
-        rhs += w * rho0 * (ex * (ps.x[i] - ps.x[j]) + ey * (ps.y[i] - ps.y[j]));
-        if (ps.row[j] >= 0) e[len++] = {ps.row[j], -w};
-      }
-      diag = scale;
-    } else
-    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
-      if (!active[k] || st.lap[k] == 0) continue;
-      const std::size_t j = nl[k];
-      const Real L = st.lap[k] * inv_rho[i];
-      diag += L;
-      if ((Kind)ps.kind[j] == Kind::dummy) {
-        const std::ptrdiff_t w = walls.wall_of[j];
-        Real dx_, dy_;
-        walls.effective_gravity(ps.body[j], gx, gy, &dx_, &dy_);
-        rhs += L * rho0 * (dx_ * (ps.x[j] - ps.x[w]) + dy_ * (ps.y[j] - ps.y[w]));
-        if (ps.row[w] >= 0) e[len++] = {ps.row[w], -L};
-      } else if (ps.row[j] >= 0) {
-        e[len++] = {ps.row[j], -L};
-      }
-    }
-    e[len++] = {ps.row[i], diag};
+    bool laplacian;
+    std::size_t len = row_entries(i, e, &m_rhs[r], &laplacian);
     len = sort_and_merge(e, len);
     // the preconditioner's row: off-diagonals below m_drop_tol times the row's largest are
     // lumped into the diagonal, so that the row sum stays
     const PetscInt self = ps.row[i];
-    append_row(e, len, col_lo, col_hi, m_csr, sparsify ? &m_pcsr : nullptr, sparsify ? m_drop_tol * largest_off_diagonal(e, len, self) : 0, self);
-    m_rhs[r++] = rhs;
+    append_row(e, len, col_lo, col_hi, m_stencil_op ? nullptr : &m_csr, sparsify ? &m_pcsr : nullptr,
+               sparsify ? m_drop_tol * largest_off_diagonal(e, len, self) : 0, self);
+    if (m_stencil_op && !laplacian) {
+      m_xrow.push_back(r);
+      for (std::size_t q = 0; q < len; ++q) m_xpart.push_back(particle_of_column(e[q].col)), m_xval.push_back(e[q].val);
+      m_xptr.push_back((PetscInt)m_xpart.size());
+    }
+    ++r;
   }
   if (m_last_local >= 0) {
     PetscInt changed = m_last_local != m_n_local, any = 0;
@@ -278,8 +255,13 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   if (sparsify)
     PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_pcsr.di.data(), m_pcsr.dj.data(),
                                              m_pcsr.da.data(), m_pcsr.oi.data(), m_pcsr.oj.data(), m_pcsr.oa.data(), &m_P));
-  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_csr.di.data(), m_csr.dj.data(), m_csr.da.data(),
-                                           m_csr.oi.data(), m_csr.oj.data(), m_csr.oa.data(), &m_A));
+  if (m_stencil_op) {
+    PetscCall(MatCreateShell(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, this, &m_A));
+    PetscCall(MatShellSetOperation(m_A, MATOP_MULT, (void (*)(void))stencil_mult));
+  } else {
+    PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_csr.di.data(), m_csr.dj.data(),
+                                             m_csr.da.data(), m_csr.oi.data(), m_csr.oj.data(), m_csr.oa.data(), &m_A));
+  }
   PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
   if (m_b) PetscCall(VecDestroy(&m_b));
   if (m_x) PetscCall(VecDestroy(&m_x));
@@ -289,6 +271,178 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
   std::copy(m_rhs.begin(), m_rhs.end(), b);
   PetscCall(VecRestoreArray(m_b, &b));
   release(m_rhs);
+  PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+std::size_t PpeSolver::row_entries(std::size_t i, RowEntry *e, Real *rhs_out, bool *laplacian)
+{
+  const particles::ParticleStore &ps = *m_in.ps;
+  const neighbors::NeighborList &nl = *m_in.nl;
+  const wls::Stencils &st = *m_in.st;
+  const boundary::WallState &walls = *m_in.walls;
+  const Real inv_rho = (*m_in.inv_rho)[i], rho0 = m_in.rho0, gx = m_in.gx, gy = m_in.gy;
+  std::size_t len = 0;
+  Real diag = 0, rhs = -(*m_in.source)[i];
+  Real ex, ey; // g - a of this row's body (a wall on the paddle), for the Neumann terms
+  walls.effective_gravity(ps.body[i], gx, gy, &ex, &ey);
+  *laplacian = false;
+  if (m_surf_nx && ps.free_surface[i] && (Kind)ps.kind[i] == Kind::fluid) {
+    len = surface_row(ps, nl, st, walls, i, inv_rho, rho0, gx, gy, e, &diag, &rhs);
+  } else if (m_in.wall_mode.extrapolate && (Kind)ps.kind[i] == Kind::wall) {
+    // scaled like a Laplacian row (about 8 / (rho l0^2)) so the system stays balanced for AMG
+    const Real radius = m_in.wall_mode.radius;
+    Real wsum = 0, scale = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) scale = std::max(scale, std::fabs(st.lap[k] * inv_rho));
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      const std::size_t j = nl[k];
+      if ((Kind)ps.kind[j] != Kind::fluid) continue;
+      wsum += wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), radius);
+    }
+    scale = scale > 0 ? 4 * scale : 1.0;
+    rhs = 0;
+    for (std::size_t k = nl.begin(i); k < nl.end(i) && wsum > 0; ++k) {
+      const std::size_t j = nl[k];
+      if ((Kind)ps.kind[j] != Kind::fluid) continue;
+      const Real w = scale * wls::weight(wls::Weight::mps, dist(ps.x[j] - ps.x[i], ps.y[j] - ps.y[i]), radius) / wsum;
+      rhs += w * rho0 * (ex * (ps.x[i] - ps.x[j]) + ey * (ps.y[i] - ps.y[j]));
+      if (ps.row[j] >= 0) e[len++] = {ps.row[j], -w};
+    }
+    diag = scale;
+  } else {
+    // an entry the stencil's mask excludes has weight 0 and so a zero coefficient
+    *laplacian = true;
+    for (std::size_t k = nl.begin(i); k < nl.end(i); ++k) {
+      if (st.lap[k] == 0) continue;
+      const std::size_t j = nl[k];
+      const Real L = st.lap[k] * inv_rho;
+      diag += L;
+      if ((Kind)ps.kind[j] == Kind::dummy) {
+        const std::ptrdiff_t w = walls.wall_of[j];
+        Real dx_, dy_;
+        walls.effective_gravity(ps.body[j], gx, gy, &dx_, &dy_);
+        rhs += L * rho0 * (dx_ * (ps.x[j] - ps.x[w]) + dy_ * (ps.y[j] - ps.y[w]));
+        if (ps.row[w] >= 0) e[len++] = {ps.row[w], -L};
+      } else if (ps.row[j] >= 0) {
+        e[len++] = {ps.row[j], -L};
+      }
+    }
+  }
+  e[len++] = {ps.row[i], diag};
+  *rhs_out = rhs;
+  return len;
+}
+
+void PpeSolver::index_columns()
+{
+  const particles::ParticleStore &ps = *m_in.ps;
+  m_row_part.resize(m_n_local);
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) m_row_part[ps.row[i] - m_row_begin] = (std::uint32_t)i;
+  m_ghost_rows.clear();
+  for (std::size_t j = ps.n_owned; j < ps.size(); ++j)
+    if (ps.row[j] >= 0) m_ghost_rows.emplace_back(ps.row[j], (std::uint32_t)j);
+  std::sort(m_ghost_rows.begin(), m_ghost_rows.end());
+  m_xrow.clear(), m_xpart.clear(), m_xval.clear();
+  m_xptr.assign(1, 0);
+}
+
+std::uint32_t PpeSolver::particle_of_column(PetscInt col) const
+{
+  if (col >= m_row_begin && col < m_row_begin + m_n_local) return m_row_part[col - m_row_begin];
+  const auto it = std::lower_bound(m_ghost_rows.begin(), m_ghost_rows.end(), std::make_pair(col, (std::uint32_t)0));
+  assert(it != m_ghost_rows.end() && it->first == col); // a row's columns are its own or its ghosts' rows
+  return it->second;
+}
+
+PetscErrorCode PpeSolver::unknowns_by_particle(const particles::ParticleStore &ps, Vec x, std::vector<Real> &q) const
+{
+  const PetscScalar *xa;
+  PetscFunctionBeginUser;
+  q.assign(ps.size(), 0.0);
+  PetscCall(VecGetArrayRead(x, &xa));
+  for (std::size_t i = 0; i < ps.n_owned; ++i)
+    if (ps.row[i] >= 0) q[i] = xa[ps.row[i] - m_row_begin];
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::stencil_mult(Mat shell, Vec x, Vec y)
+{
+  PpeSolver *self;
+  PetscScalar *ya;
+  PetscFunctionBeginUser;
+  PetscCall(MatShellGetContext(shell, &self));
+  const particles::ParticleStore &ps = *self->m_in.ps;
+  const neighbors::NeighborList &nl = *self->m_in.nl;
+  const wls::Coef *const lap = self->m_in.st->lap.data();
+  const Real *const inv_rho = self->m_in.inv_rho->data();
+  const PetscInt begin = self->m_row_begin;
+  std::vector<Real> &q = self->m_q;
+  // the operand by particle: the unknowns' values, 0 on the others (p = 0 there), a dummy its
+  // wall's (the hydrostatic offset is on the right-hand side)
+  PetscCall(self->unknowns_by_particle(ps, x, q));
+  PetscCall(self->m_halo->update({&q}));
+  const std::vector<std::ptrdiff_t> &wall_of = self->m_in.walls->wall_of;
+  for (std::size_t j = 0; j < ps.size(); ++j)
+    if ((Kind)ps.kind[j] == Kind::dummy) q[j] = wall_of[j] >= 0 ? q[wall_of[j]] : 0.0;
+  PetscCall(VecGetArray(y, &ya));
+  std::size_t t = 0, entries = 0;
+  const std::size_t n_stored = self->m_xrow.size();
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0) continue;
+    const PetscInt r = ps.row[i] - begin;
+    Real s = 0;
+    if (t < n_stored && self->m_xrow[t] == r) {
+      for (PetscInt m = self->m_xptr[t]; m < self->m_xptr[t + 1]; ++m) s += self->m_xval[m] * q[self->m_xpart[m]];
+      ya[r] = s, ++t;
+      continue;
+    }
+    // four partial sums: one running sum is a chain of dependent additions, a row's whole cost
+    const Real qi = q[i];
+    const std::size_t e = nl.end(i);
+    Real s1 = 0, s2 = 0, s3 = 0;
+    std::size_t k = nl.begin(i);
+    for (; k + 4 <= e; k += 4) {
+      s += lap[k] * (qi - q[nl[k]]), s1 += lap[k + 1] * (qi - q[nl[k + 1]]);
+      s2 += lap[k + 2] * (qi - q[nl[k + 2]]), s3 += lap[k + 3] * (qi - q[nl[k + 3]]);
+    }
+    for (; k < e; ++k) s += lap[k] * (qi - q[nl[k]]);
+    ya[r] = inv_rho[i] * ((s + s1) + (s2 + s3));
+    entries += e - nl.begin(i);
+  }
+  PetscCall(VecRestoreArray(y, &ya));
+  PetscCall(PetscLogFlops(3.0 * (PetscLogDouble)entries + 2.0 * (PetscLogDouble)self->m_xpart.size()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode PpeSolver::assemble_operator()
+{
+  PetscFunctionBeginUser;
+  if (!m_stencil_op) PetscFunctionReturn(PETSC_SUCCESS);
+  const particles::ParticleStore &ps = *m_in.ps;
+  PetscCheck(m_in.st->lap.size() == m_in.nl->size(), PETSC_COMM_SELF, PETSC_ERR_ORDER, "assembling the PPE operator needs the step's Laplacian stencils");
+  PetscCall(PetscLogEventBegin(events::ppe_assemble, 0, 0, 0, 0));
+  // the same rows as the assembly's, so the same matrix as -ppe_operator assembled's; the
+  // surface rows' fall-backs were counted once already
+  const PetscInt fallbacks = m_surface_fallbacks;
+  m_csr.clear();
+  reserve_fresh(m_csr.dj, m_in.nl->size() + ps.n_owned), reserve_fresh(m_csr.da, m_in.nl->size() + ps.n_owned);
+  RowEntry *const e = m_rowbuf.data();
+  Real rhs;
+  for (std::size_t i = 0; i < ps.n_owned; ++i) {
+    if (ps.row[i] < 0) continue;
+    bool laplacian;
+    const std::size_t len = sort_and_merge(e, row_entries(i, e, &rhs, &laplacian));
+    append_row(e, len, m_row_begin, m_row_begin + m_n_local, &m_csr, nullptr, 0, ps.row[i]);
+  }
+  m_surface_fallbacks = fallbacks;
+  // the KSP may hold the shell until its next KSPSetOperators: it stays valid (its rows are kept)
+  PetscCall(MatDestroy(&m_A));
+  PetscCall(MatCreateMPIAIJWithSplitArrays(m_comm, m_n_local, m_n_local, PETSC_DETERMINE, PETSC_DETERMINE, m_csr.di.data(), m_csr.dj.data(), m_csr.da.data(),
+                                           m_csr.oi.data(), m_csr.oj.data(), m_csr.oa.data(), &m_A));
+  PetscCall(MatSetOptionsPrefix(m_A, "ppe_"));
+  m_stencil_op = false;
   PetscCall(PetscLogEventEnd(events::ppe_assemble, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -347,6 +501,7 @@ PetscErrorCode PpeSolver::release_solved_system()
   PetscCall(VecDestroy(&m_b));
   PetscCall(VecDestroy(&m_x));
   if (m_ksp && !m_ksp_fresh) PetscCall(KSPReset(m_ksp));
+  release(m_q), release(m_xrow), release(m_xptr), release(m_xpart), release(m_xval), release(m_row_part), release(m_ghost_rows);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -356,6 +511,7 @@ PetscErrorCode PpeSolver::destroy_matrices()
   PetscCall(MatDestroy(&m_op)); // each a no-op on a null matrix
   PetscCall(MatDestroy(&m_A));
   PetscCall(MatDestroy(&m_P));
+  m_stencil_op = false;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -404,6 +560,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
   bool reuse = m_reuse_max > 0 && !m_resized && m_reused < m_reuse_max && m_setup_its > 0;
   PetscCall(KSPSetReusePreconditioner(m_ksp, reuse ? PETSC_TRUE : PETSC_FALSE));
   stats->reuse_fallback = false, stats->pmat_fallback = false;
+  stats->stencil_operator = m_stencil_op; // a fall-back below may assemble it
   PetscInt max_it;
   PetscBool error_if;
   PetscCall(KSPGetTolerances(m_ksp, nullptr, nullptr, nullptr, &max_it));
@@ -438,6 +595,7 @@ PetscErrorCode PpeSolver::solve(particles::ParticleStore &ps, SolveStats *stats)
     stats->pmat_fallback = true, m_rest_left = m_drop_rest;
     PetscCall(PetscInfo(m_ksp, "PPE preconditioned by the sparsified matrix: %s; solve again with the whole matrix, and so for the next %" PetscInt_FMT " steps\n",
                         KSPConvergedReasons[stats->reason], m_drop_rest));
+    PetscCall(assemble_operator());
     PetscCall(solve_again(ps, m_A, error_if, &wasted, &stats->reason));
   }
   if (guarded) PetscCall(KSPSetErrorIfNotConverged(m_ksp, error_if));

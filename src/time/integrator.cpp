@@ -627,7 +627,7 @@ void Integrator::corrector(Real dt)
 PetscErrorCode Integrator::assemble_ppe(Real gx, Real gy)
 {
   PetscFunctionBeginUser;
-  PetscCall(m_ppe.assemble(particles, m_nl, m_st, m_active, m_walls, m_src, m_inv_rho, m_prm.rho, gx, gy, wall_row_mode()));
+  PetscCall(m_ppe.assemble(particles, m_nl, m_st, m_walls, m_src, m_inv_rho, m_prm.rho, gx, gy, wall_row_mode()));
   if (m_exact_projection != 0)
     PetscCall(m_ppe.blend_exact_projection(particles, m_nl, m_st, m_active, m_walls, m_src, m_prm.rho, gx, gy, m_exact_projection, m_exact_pc_operator, m_halo,
                                            m_blend_region));
@@ -916,12 +916,15 @@ PetscErrorCode Integrator::step(StepContext &ctx)
     PetscInt n = m_ppe.surface_fallbacks() + m_surface_no_normal;
     PetscCallMPI(MPI_Allreduce(&n, &ctx.surface_row_fallbacks, 1, MPIU_INT, MPI_SUM, m_comm));
   }
-  // the assembly was the last reader of the Laplacian, the densities' 1 / rho and the entries'
-  // mask (a repeated projection assembles again): given back before the solve, the step's peak
-  // (the study's matrix-free blend reads the mask in its products: kept for it)
-  if (m_projections == 1) m_st.release_laplacian(), release(m_inv_rho);
+  // the assembly was the last reader of the entries' mask, and of the Laplacian and the
+  // densities' 1 / rho unless the operator is their product (a repeated projection assembles
+  // again): given back before the solve, the step's peak (the study's matrix-free blend reads
+  // the mask in its products: kept for it)
+  const bool stencil_op = m_ppe.reads_stencils();
+  if (m_projections == 1 && !stencil_op) m_st.release_laplacian(), release(m_inv_rho);
   if (m_projections == 1 && m_exact_projection == 0) release(m_active);
   PetscCall(m_ppe.solve(ps, &ctx.ppe));
+  if (m_projections == 1 && stencil_op) m_st.release_laplacian(), release(m_inv_rho);
   PetscCheck(ctx.ppe.reason > 0, m_comm, PETSC_ERR_NOT_CONVERGED,
              "PPE solve failed at step %" PetscInt_FMT ", t = %g: KSP reason %s after %" PetscInt_FMT " iterations (residual %g); try other -ppe_ksp_/-ppe_pc_ options or a smaller dt",
              ctx.step, (double)ctx.t, KSPConvergedReasons[ctx.ppe.reason], ctx.ppe.iterations, (double)ctx.ppe.residual);

@@ -111,6 +111,7 @@ def test_provenance(runs):
     assert prov["hypre"] and prov["mpi"].startswith("Open MPI")
     assert prov["started"] <= prov["ended"] and prov["started"].endswith("Z")
     assert prov["ppe_ksp_type"] == "gmres" and prov["ppe_pc_type"] == "hypre"
+    assert prov["ppe_operator"] == "stencils"
     # the stencils' storage follows the build's configuration (CMake option CPM_DOUBLE_STENCILS)
     cache = EXE.parent / "CMakeCache.txt"
     if cache.exists():

@@ -81,6 +81,14 @@ def test_sparsified_preconditioner_gives_the_same_flow_and_falls_back(tmp_path):
     n_rested = rested["ppe"]["pmat_fallbacks"]
     assert 0.5 * rested["steps"] / 11 < n_rested <= rested["steps"] / 11 + 1, rested["ppe"]
     assert rested["ppe"]["mean_iterations"] < fallback["ppe"]["mean_iterations"], (rested["ppe"], fallback["ppe"])
+    # the operator is the stencils' product while the preconditioner is set up on the sparsified
+    # matrix, and assembled while it is set up on the whole one: never with -ppe_pc_drop_tol 0,
+    # every step otherwise (a fall-back assembles it within its step), but not the rest's 10 steps
+    # after each failure (the last rest may be cut short by the end of the run)
+    steps = whole["steps"]
+    assert whole["ppe"]["stencil_operator_steps"] == 0, whole["ppe"]
+    assert sparse["ppe"]["stencil_operator_steps"] == steps and fallback["ppe"]["stencil_operator_steps"] == steps, (sparse["ppe"], fallback["ppe"])
+    assert steps - 10 * n_rested <= rested["ppe"]["stencil_operator_steps"] <= steps - 10 * (n_rested - 1), rested["ppe"]
     a, b, c, d = (load_run(str(tmp_path / n)).series for n in ("whole", "sparse", "fallback", "rested"))
     # all stop at rtol 1e-8 of their own preconditioned residual (measured: 1e-9 of the largest
     # sensor pressure between whole and sparse). In the fall-back run the steps whose first

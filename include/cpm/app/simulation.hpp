@@ -128,7 +128,7 @@ private:
   long long m_collisions_total[2] = {0, 0}; ///< fluid pairs, fluid-solid contacts (numerics.collision), summed over ranks
   NegativePressure m_negative; ///< over all ranks, as of the last summary
   long long m_ppe_its_total = 0, m_ppe_its_max = 0, m_ppe_rows_total = 0;
-  long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0;
+  long long m_ppe_resized = 0, m_ppe_reused = 0, m_ppe_fallbacks = 0, m_ppe_pmat_fallbacks = 0, m_ppe_stencil_steps = 0;
   long long m_migrated = 0; ///< particles moved between ranks in this segment (communication volume) ///< steps whose PPE changed size on some rank (no preconditioner reuse possible)
   double m_imbalance_sum = 0, m_imbalance_max = 1, m_work_imbalance_sum = 0, m_work_imbalance_max = 1; ///< over the steps, at the balance checks' values
   long long m_fallback_first = 0, m_fallback_none = 0, m_fallback_surface = 0, m_dry_contact = 0, m_sparse_surface = 0, m_surface_row_fallbacks = 0;

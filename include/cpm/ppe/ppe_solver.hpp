@@ -1,5 +1,6 @@
 /// \file ppe_solver.hpp
-/// \brief The pressure Poisson equation: row numbering, distributed MatMPIAIJ assembly, KSP solve.
+/// \brief The pressure Poisson equation: row numbering, the operator (applied through the step's
+/// stencils, or assembled as a distributed MatMPIAIJ), the preconditioning matrix, KSP solve.
 ///
 /// Unknowns are owned fluid particles off the free surface and wet wall particles, both with a
 /// 2nd-order stencil; free-surface fluid and dry walls are p = 0 and are eliminated; a dummy j is
@@ -9,8 +10,16 @@
 /// per rank. The KSP has the prefix `ppe_` and defaults to GMRES + hypre BoomerAMG; every choice is
 /// a PETSc option. Collective on the communicator.
 ///
+/// The operator the Krylov method multiplies by is, by default, a MatShell that evaluates each
+/// Laplacian row from the stencils' coefficients as sum_k L_k (p_i - p_j) / rho_i, and only the
+/// few other rows (wall extrapolation, extrapolated surface) from stored entries: the whole
+/// matrix's CSR (12 bytes an entry) is not held. It is assembled instead where something needs
+/// its entries: a preconditioner set up on the whole matrix (-ppe_pc_drop_tol 0, the rest after a
+/// failed sparsified one), -ppe_ksp_view_mat, the exact-projection study, -ppe_operator assembled.
+///
 /// Options Database Keys: every `-ppe_ksp_*`, `-ppe_pc_*` option; the code defaults are
-/// `-ppe_ksp_type gmres -ppe_pc_type hypre -ppe_pc_hypre_type boomeramg -ppe_ksp_rtol 1e-8`.
+/// `-ppe_ksp_type gmres -ppe_pc_type hypre -ppe_pc_hypre_type boomeramg -ppe_ksp_rtol 1e-8`;
+/// `-ppe_operator stencils|assembled`.
 #pragma once
 #include <cpm/boundary/wall_state.hpp>
 #include <cpm/decomp/halo.hpp>
@@ -29,6 +38,7 @@ struct SolveStats {
   bool reuse_fallback = false; ///< a reused preconditioner ran out of iterations and was set up anew
   bool pmat_fallback = false;  ///< the sparsified preconditioning matrix failed; solved again with the whole matrix
   bool resized = false; ///< the unknowns changed in number on some rank since the last step (the KSP made anew: no preconditioner reused)
+  bool stencil_operator = false; ///< the Krylov method multiplied through the stencils (not by an assembled matrix)
 };
 
 /// How wet wall particles enter the PPE: with the CPM Laplacian row (extrapolate = false), or with
@@ -80,10 +90,13 @@ public:
   PetscInt surface_fallbacks() const { return m_surface_fallbacks; }
   /// \brief Number the unknowns (owned), refresh ghost row numbers through the halo. Collective.
   PetscErrorCode number_rows(particles::ParticleStore &ps, const wls::Stencils &st, decomp::Halo &halo);
-  /// \brief Assemble A and b. `source` and `inv_rho` are per owned particle. Collective.
-  PetscErrorCode assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st,
-                          const std::vector<std::uint8_t> &active, const boundary::WallState &walls, const std::vector<Real> &source,
-                          const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode = {});
+  /// \brief Assemble A (or its stencil product), the preconditioning matrix and b. `source` and
+  /// `inv_rho` are per owned particle. Everything given must stay as it is while the operator is
+  /// used (until release_solved_system or the next assembly) if reads_stencils() is then true:
+  /// the product reads the stencils' Laplacian, inv_rho, the particles and the halo of
+  /// number_rows. Collective.
+  PetscErrorCode assemble(const particles::ParticleStore &ps, const neighbors::NeighborList &nl, const wls::Stencils &st, const boundary::WallState &walls,
+                          const std::vector<Real> &source, const std::vector<Real> &inv_rho, Real rho0, Real gx, Real gy, WallRowMode wall_mode = {});
   /// \brief Study (-cpm_study_exact_projection c, docs/validation.md section 5): after assemble, the
   /// fluid rows become (1 - c) L + c D G, D the CPM divergence over the corrected (fluid) velocities
   /// and G the corrector's gradient with the pressure's boundary rules (p = 0 off the unknowns, a
@@ -114,8 +127,16 @@ public:
   PetscErrorCode solve(particles::ParticleStore &ps, SolveStats *stats);
   /// \brief y = A x for x given per owned particle by a field (non-unknowns ignored); for tests. Collective.
   PetscErrorCode apply(const particles::ParticleStore &ps, const std::vector<Real> &field, std::vector<Real> &result);
+  /// The last assembly's operator is the stencil product (a MatShell): the stencils' Laplacian
+  /// and inv_rho are read until its solve is done.
+  bool reads_stencils() const { return m_stencil_op; }
+  /// -ppe_operator's value: "stencils" (the default) or "assembled"
+  const char *operator_option() const { return m_operator == Operator::stencils ? "stencils" : "assembled"; }
+  /// The operator as an assembled MatMPIAIJ, built from the last assembly's inputs if it is the
+  /// stencil product (bitwise the matrix -ppe_operator assembled gives). Collective.
+  PetscErrorCode assemble_operator();
   KSP ksp() const { return m_ksp; }
-  Mat matrix() const { return m_A; }
+  Mat matrix() const { return m_A; } ///< the operator: the stencil product or the assembled matrix
   Mat preconditioning_matrix() const { return m_P ? m_P : m_A; } ///< what the preconditioner is built from
   PetscInt n_local() const { return m_n_local; }
   /// Steps still to be preconditioned by the whole matrix after a failed sparsified one (the
@@ -165,6 +186,38 @@ private:
   /// After a failed attempt (its iterations added to wasted): solve again from the same guess
   /// with a fresh preconditioner built on pmat.
   PetscErrorCode solve_again(const particles::ParticleStore &ps, Mat pmat, PetscBool error_if_not_converged, PetscInt *wasted, KSPConvergedReason *reason);
+  /// What the last assembly read, kept for the stencil product and for assembling the operator
+  /// later (assemble_operator).
+  struct Inputs {
+    const particles::ParticleStore *ps = nullptr;
+    const neighbors::NeighborList *nl = nullptr;
+    const wls::Stencils *st = nullptr;
+    const boundary::WallState *walls = nullptr;
+    const std::vector<Real> *source = nullptr, *inv_rho = nullptr;
+    Real rho0 = 0, gx = 0, gy = 0;
+    WallRowMode wall_mode;
+  } m_in;
+  decomp::Halo *m_halo = nullptr; ///< number_rows's, for the ghosts' values in the stencil product
+  /// Row i's entries into e (unsorted; a dummy's on its wall's column), with its right-hand side
+  /// in *rhs; *laplacian: the row is sum_k L_k (p_i - p_j) / rho_i over the stencil.
+  std::size_t row_entries(std::size_t i, RowEntry *e, Real *rhs, bool *laplacian);
+  /// The operator as -ppe_operator sets it: stencils (default) or assembled.
+  enum class Operator { stencils, assembled } m_operator = Operator::stencils;
+  PetscBool m_view_mat = PETSC_FALSE; ///< -ppe_ksp_view_mat asks for the operator's entries
+  bool m_stencil_op = false;          ///< m_A is the stencil product
+  static PetscErrorCode stencil_mult(Mat shell, Vec x, Vec y);
+  /// x's values by owned particle into q (sized to the owned and the ghosts; 0 off the unknowns)
+  PetscErrorCode unknowns_by_particle(const particles::ParticleStore &ps, Vec x, std::vector<Real> &q) const;
+  // The stencil product's rows that are not Laplacian rows (wall extrapolation, extrapolated
+  // surface), stored: local row, CSR offsets, and entries by the particle that supplies the value
+  std::vector<PetscInt> m_xrow, m_xptr;
+  std::vector<std::uint32_t> m_xpart;
+  std::vector<PetscScalar> m_xval;
+  std::vector<std::uint32_t> m_row_part; ///< the owned particle of each local row
+  std::vector<std::pair<PetscInt, std::uint32_t>> m_ghost_rows; ///< (row, ghost particle), by row
+  std::vector<Real> m_q; ///< the product's operand per particle, ghosts included (0 off the unknowns)
+  void index_columns(); ///< m_row_part and m_ghost_rows for particle_of_column; the stored rows cleared
+  std::uint32_t particle_of_column(PetscInt col) const;
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;

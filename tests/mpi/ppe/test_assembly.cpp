@@ -82,7 +82,7 @@ PetscErrorCode action(time::Integrator &integ, std::map<GlobalId, Real> &out, co
   std::vector<Real> src(ps.n_owned), inv(ps.n_owned, 1e-3), f(ps.n_owned), y;
   for (std::size_t i = 0; i < ps.n_owned; ++i) src[i] = std::cos((Real)ps.gid[i]), f[i] = std::sin(3.0 * (Real)ps.gid[i]);
   auto &ppe = integ.ppe_solver();
-  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
+  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
   if (blend)
     PetscCall(ppe.blend_exact_projection(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, 1000.0, 0.0, -9.81, -1.0, false,
                                          integ.halo(), *blend));
@@ -116,6 +116,47 @@ TEST(Ppe, SameActionOnOneAndAllRanks)
   for (auto &[g, v] : serial) {
     ASSERT_TRUE(parallel.count(g)) << "gid " << g;
     EXPECT_NEAR(parallel[g], v, 1e-12 * scale) << "gid " << g;
+  }
+}
+
+TEST(Ppe, StencilProductIsTheAssembledMatrix)
+{
+  // The default operator multiplies through the stencils (a MatShell): every row, Laplacian,
+  // wall-extrapolation or extrapolated-surface, must act as the assembled matrix's does, on
+  // every rank count (its ghost values come through the halo, a dummy's from its wall).
+  // Variants: the walls' extrapolation rows (the default), their Laplacian rows, and the
+  // extrapolated surface rows.
+  for (int variant = 0; variant < 3; ++variant) {
+    auto spec = tank_case();
+    if (variant == 2) spec.numerics.surface_distance_ratio = 0.5;
+    time::Integrator integ;
+    ASSERT_EQ(make(PETSC_COMM_WORLD, integ, spec), PETSC_SUCCESS);
+    auto &ps = integ.particles;
+    auto &ppe = integ.ppe_solver();
+    std::vector<Real> src(ps.n_owned, 1.0), inv(ps.n_owned), f(ps.n_owned), shell, assembled;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) inv[i] = 1e-3 * (1 + 0.1 * std::cos((Real)ps.gid[i])), f[i] = std::sin(3.0 * (Real)ps.gid[i]);
+    ASSERT_EQ(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.walls(), src, inv, 1000.0, 0.0, -9.81, ppe::WallRowMode{variant != 1, integ.neighbor_list().radius()}),
+              PETSC_SUCCESS);
+    ASSERT_TRUE(ppe.reads_stencils()) << "the default operator is the stencils' product";
+    ASSERT_EQ(ppe.apply(ps, f, shell), PETSC_SUCCESS);
+    ASSERT_EQ(ppe.assemble_operator(), PETSC_SUCCESS);
+    ASSERT_FALSE(ppe.reads_stencils());
+    ASSERT_EQ(ppe.apply(ps, f, assembled), PETSC_SUCCESS);
+    Real scale = 0, worst = 0;
+    std::size_t rows = 0, walls = 0, surface = 0;
+    for (std::size_t i = 0; i < ps.n_owned; ++i) {
+      if (ps.row[i] < 0) continue;
+      scale = std::max(scale, std::fabs(assembled[i]));
+      worst = std::max(worst, std::fabs(shell[i] - assembled[i]));
+      ++rows, walls += (Kind)ps.kind[i] == Kind::wall, surface += ps.free_surface[i] != 0;
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &scale, 1, MPIU_REAL, MPI_MAX, PETSC_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPIU_REAL, MPI_MAX, PETSC_COMM_WORLD);
+    PetscPrintf(PETSC_COMM_WORLD, "variant %d: largest difference %.2e of %.2e\n", variant, (double)worst, (double)scale);
+    EXPECT_GT(rows, 100u);
+    EXPECT_GT(walls, 10u) << "wall rows are in the system";
+    if (variant == 2) EXPECT_GT(surface, 10u) << "the extrapolated surface rows are unknowns";
+    EXPECT_LT(worst, 1e-12 * scale) << "variant " << variant;
   }
 }
 
@@ -195,7 +236,7 @@ PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vec
   auto &ps = integ.particles;
   std::vector<Real> src(ps.n_owned, 1.0), inv(ps.n_owned, 1e-3);
   auto &ppe = integ.ppe_solver();
-  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.active(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
+  PetscCall(ppe.assemble(ps, integ.neighbor_list(), integ.stencils(), integ.walls(), src, inv, 1000.0, 0.0, -9.81));
   Mat P = ppe.preconditioning_matrix();
   Vec one, out;
   PetscCall(MatCreateVecs(P, &one, &out));
@@ -210,6 +251,7 @@ PetscErrorCode pmat_of(const casefile::CaseSpec &spec, const char *tol, std::vec
   MatInfo info;
   PetscCall(MatGetInfo(P, MAT_GLOBAL_SUM, &info));
   *nz = info.nz_used;
+  PetscCall(ppe.assemble_operator()); // the operator's entries (by default it is the stencils' product)
   PetscCall(MatGetInfo(ppe.matrix(), MAT_GLOBAL_SUM, &info));
   *nz_whole = info.nz_used;
   PetscCall(VecDestroy(&one));
