@@ -238,7 +238,13 @@ PetscErrorCode PpeSolver::assemble(const particles::ParticleStore &ps, const nei
                sparsify ? m_drop_tol * largest_off_diagonal(e, len, self) : 0, self);
     if (m_stencil_op && !laplacian) {
       m_xrow.push_back(r);
-      for (std::size_t q = 0; q < len; ++q) m_xpart.push_back(particle_of_column(e[q].col)), m_xval.push_back(e[q].val);
+      for (std::size_t q = 0; q < len; ++q) {
+        const std::uint32_t j = particle_of_column(e[q].col);
+        // a row's columns are its own particles' and its ghosts' rows, or the halo is too narrow
+        PetscCheck(j != no_particle, PETSC_COMM_SELF, PETSC_ERR_PLIB, "PPE row of particle %" PetscInt64_FMT " reads column %" PetscInt_FMT ", which no owned or ghost particle holds",
+                   (PetscInt64)ps.gid[i], e[q].col);
+        m_xpart.push_back(j), m_xval.push_back(e[q].val);
+      }
       m_xptr.push_back((PetscInt)m_xpart.size());
     }
     ++r;
@@ -351,8 +357,7 @@ std::uint32_t PpeSolver::particle_of_column(PetscInt col) const
 {
   if (col >= m_row_begin && col < m_row_begin + m_n_local) return m_row_part[col - m_row_begin];
   const auto it = std::lower_bound(m_ghost_rows.begin(), m_ghost_rows.end(), std::make_pair(col, (std::uint32_t)0));
-  assert(it != m_ghost_rows.end() && it->first == col); // a row's columns are its own or its ghosts' rows
-  return it->second;
+  return it != m_ghost_rows.end() && it->first == col ? it->second : no_particle;
 }
 
 PetscErrorCode PpeSolver::unknowns_by_particle(const particles::ParticleStore &ps, Vec x, std::vector<Real> &q) const

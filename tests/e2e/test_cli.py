@@ -75,6 +75,9 @@ def test_help_lists_application_options(exe):
     assert proc.returncode == 0
     for opt in ("-case", "-out", "-set", "-cpm_max_steps"):
         assert opt in proc.stdout, opt
+    # and the PPE solver's, its own and its KSP's and preconditioner's, under their prefix
+    for opt in ("-ppe_operator", "-ppe_pc_drop_tol", "-ppe_ksp_type", "-ppe_ksp_rtol", "-ppe_pc_hypre_boomeramg_strong_threshold"):
+        assert opt in proc.stdout, opt
 
 
 def test_help_with_a_case_runs_nothing(tmp_path, exe):

@@ -128,13 +128,16 @@ def test_jittered_start_has_the_surface_waves_energy(tank):
     assert len(speeds) >= 3 and 0.7 < np.mean(speeds) < 1.3, speeds
 
 
-def test_surface_distance_ratio_lowers_the_jittered_tanks_late_energy(tank, tmp_path):
+def test_surface_distance_ratio_slows_the_jittered_tanks_energy_feed(tank, tmp_path):
     """numerics.surface_distance_ratio 0.5 (the pressure zero half a spacing beyond each surface
     particle, not at its centre; tests/e2e/test_surface_condition.py) against this module's run of
-    the paper's row, seed 1 on 1 rank. Measured over five seeds: the last quarter's mean kinetic
-    energy 0.122 J/m against 0.294 (median; every seed below every seed of the paper's row), still
-    30x the first quarter's, so the condition's place is part of the feed, not all of it
-    (docs/validation.md section 2)."""
+    the paper's row, seed 1 on 1 rank: the energy the method feeds into the surface over the first
+    quarter of the run (measured 0.0039 against 0.0113 J/m; the ratio 0.34-0.79 over seeds 1-5).
+    Up to about 3 s a run is the same under round-off (the two PPE operators of session 33 give
+    these means within 3%); later the runs decorrelate, and the last quarter's energy is a
+    realisation: over eight seeds 0.163 J/m (0.155-0.212) with the condition against 0.277
+    (0.151-0.386, five seeds) for the method, lower in the median but not in every seed, so one
+    pair cannot test it (docs/validation.md section 2)."""
     jitter, run, _, _ = tank
     if not jitter or run.summary["ranks"] != 1:
         pytest.skip("one comparison: the jittered tank on 1 rank")
@@ -144,12 +147,12 @@ def test_surface_distance_ratio_lowers_the_jittered_tanks_late_energy(tank, tmp_
     s = row.summary
     assert s["status"] == "completed" and s["penetrations"] == 0 and s["removed_particles"] == 0
 
-    def last_quarter(r):
+    def first_quarter(r):
         ke = r.series["energy.ke"]
-        return ke[-(len(ke) // 4):].mean()
+        return ke[: len(ke) // 4].mean()
 
-    m4, e4 = last_quarter(run), last_quarter(row)
-    assert e4 < 0.6 * m4, (m4, e4)  # measured 0.122 against 0.294 J/m (seed 1, timeseries every 0.004 s)
+    m1, e1 = first_quarter(run), first_quarter(row)
+    assert e1 < 0.6 * m1, (m1, e1)
 
 
 @pytest.mark.xfail(strict=True, reason="beyond the physics (docs/validation.md section 2): from a +-0.1 l0 jitter the surface carries "

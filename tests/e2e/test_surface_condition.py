@@ -46,4 +46,4 @@ def test_extrapolated_surface_is_hydrostatic_on_a_lattice(tmp_path, exe, ranks):
 
 
 # The jittered tank against the paper's row: test_hydrostatic.py's
-# test_surface_distance_ratio_lowers_the_jittered_tanks_late_energy (it shares that module's run).
+# test_surface_distance_ratio_slows_the_jittered_tanks_energy_feed (it shares that module's run).

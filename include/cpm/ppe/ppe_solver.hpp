@@ -217,7 +217,8 @@ private:
   std::vector<std::pair<PetscInt, std::uint32_t>> m_ghost_rows; ///< (row, ghost particle), by row
   std::vector<Real> m_q; ///< the product's operand per particle, ghosts included (0 off the unknowns)
   void index_columns(); ///< m_row_part and m_ghost_rows for particle_of_column; the stored rows cleared
-  std::uint32_t particle_of_column(PetscInt col) const;
+  static constexpr std::uint32_t no_particle = ~std::uint32_t(0);
+  std::uint32_t particle_of_column(PetscInt col) const; ///< the owned or ghost particle of a column, or no_particle
   MPI_Comm m_comm = MPI_COMM_NULL;
   KSP m_ksp = nullptr;
   Mat m_A = nullptr;

@@ -6,6 +6,7 @@
 /// repeat until the crest is within the tolerance; the production run then uses that height and
 /// records the correction in summary.json (wave.calibration). Trials write to OUT/calibration_N.
 #include <cpm/app/simulation.hpp>
+#include <cpm/ppe/ppe_solver.hpp>
 #include <cpm/wave/solitary.hpp>
 #include <cmath>
 #include <sstream>
@@ -106,8 +107,14 @@ int main(int argc, char **argv)
     PetscBool help_only;
     PetscCall(PetscOptionsHasHelp(nullptr, &help_only));
     PetscCall(calibrate(argc, argv, &h_in, &note, &input_ok, &status));
-    // -help lists the options (printed while the case was read) and runs nothing
-    if (help_only) input_ok = false;
+    // -help lists the options (the application's, printed while the case was read; the PPE
+    // solver's own and its KSP's and preconditioner's under ppe_, from a solver set up for it)
+    // and runs nothing
+    if (help_only) {
+      cpm::ppe::PpeSolver ppe;
+      PetscCall(ppe.setup(PETSC_COMM_WORLD));
+      input_ok = false;
+    }
     if (input_ok && status == 0) {
       cpm::app::Simulation sim;
       if (h_in > 0) sim.add_overrides({"wave.input_height=" + num(h_in)}, "");
