@@ -158,9 +158,7 @@ PetscErrorCode PpeSolver::study_apply_dg(std::vector<Real> &p, bool offsets, std
   // p holds the unknowns' values at the owned particles (0 elsewhere): the ghosts' from their
   // owners, then the dummies' through their walls (their hydrostatic offsets only if asked: the
   // operator is the linear part, the offsets go to the right-hand side)
-  PetscCall(k.halo->update({&p}));
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if ((Kind)ps.kind[i] == Kind::dummy) p[i] = k.walls->dummy_value(ps, p, i, offsets ? k.rho0 : 0, k.gx, k.gy); // rho 0: no offset
+  PetscCall(complete_by_particle(ps, *k.halo, *k.walls, offsets ? k.rho0 : 0, k.gx, k.gy, p)); // rho 0: no offset
   m_sgx.assign(ps.size(), 0.0), m_sgy.assign(ps.size(), 0.0);
   for (std::size_t i = 0; i < ps.n_owned; ++i)
     if (m_dg_needed[i]) st.gradient(nl, p, i, &m_sgx[i], &m_sgy[i]);

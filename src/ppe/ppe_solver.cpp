@@ -372,6 +372,16 @@ PetscErrorCode PpeSolver::unknowns_by_particle(const particles::ParticleStore &p
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode PpeSolver::complete_by_particle(const particles::ParticleStore &ps, decomp::Halo &halo, const boundary::WallState &walls, Real rho, Real gx,
+                                               Real gy, std::vector<Real> &p) const
+{
+  PetscFunctionBeginUser;
+  PetscCall(halo.update({&p}));
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if ((Kind)ps.kind[i] == Kind::dummy) p[i] = walls.dummy_value(ps, p, i, rho, gx, gy);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 PetscErrorCode PpeSolver::stencil_mult(Mat shell, Vec x, Vec y)
 {
   PpeSolver *self;
@@ -385,12 +395,9 @@ PetscErrorCode PpeSolver::stencil_mult(Mat shell, Vec x, Vec y)
   const PetscInt begin = self->m_row_begin;
   std::vector<Real> &q = self->m_q;
   // the operand by particle: the unknowns' values, 0 on the others (p = 0 there), a dummy its
-  // wall's (the hydrostatic offset is on the right-hand side)
+  // wall's (the hydrostatic offset is on the right-hand side: rho 0)
   PetscCall(self->unknowns_by_particle(ps, x, q));
-  PetscCall(self->m_halo->update({&q}));
-  const std::vector<std::ptrdiff_t> &wall_of = self->m_in.walls->wall_of;
-  for (std::size_t j = 0; j < ps.size(); ++j)
-    if ((Kind)ps.kind[j] == Kind::dummy) q[j] = wall_of[j] >= 0 ? q[wall_of[j]] : 0.0;
+  PetscCall(self->complete_by_particle(ps, *self->m_halo, *self->m_in.walls, 0, 0, 0, q));
   PetscCall(VecGetArray(y, &ya));
   std::size_t t = 0, entries = 0;
   const std::size_t n_stored = self->m_xrow.size();

@@ -208,6 +208,10 @@ private:
   static PetscErrorCode stencil_mult(Mat shell, Vec x, Vec y);
   /// x's values by owned particle into q (sized to the owned and the ghosts; 0 off the unknowns)
   PetscErrorCode unknowns_by_particle(const particles::ParticleStore &ps, Vec x, std::vector<Real> &q) const;
+  /// p (given at the owned particles) completed: the ghosts' from their owners, then every
+  /// dummy's through its wall (WallState::dummy_value: with its hydrostatic offset at rho, none at 0)
+  PetscErrorCode complete_by_particle(const particles::ParticleStore &ps, decomp::Halo &halo, const boundary::WallState &walls, Real rho, Real gx, Real gy,
+                                      std::vector<Real> &p) const;
   // The stencil product's rows that are not Laplacian rows (wall extrapolation, extrapolated
   // surface), stored: local row, CSR offsets, and entries by the particle that supplies the value
   std::vector<PetscInt> m_xrow, m_xptr;
